@@ -36,6 +36,8 @@
 //! Equations, validation and measured cost: docs/vbi-coupling.md.
 
 pub mod kernels;
+pub mod lane_kernels;
+pub mod lanes;
 pub mod newmark;
 pub mod operators;
 pub mod passage;

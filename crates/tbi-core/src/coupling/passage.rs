@@ -119,47 +119,9 @@ pub fn simulate_vbi(
     profile: &IrregularityProfile,
     opts: &VbiOptions,
 ) -> Result<VbiResponse> {
-    let popts = PassageOptions {
-        dt: opts.dt,
-        method: Method::Newmark {
-            gamma: opts.gamma,
-            beta: opts.beta,
-        },
-        tail_s: opts.tail_s,
-        record_modal: opts.record_modal,
-        x_start: opts.x_start,
-    };
-    crate::passage::validate(bridge, track, speed, outputs, &popts)?;
-    if !(opts.half_gauge.is_finite() && opts.half_gauge > 0.0) {
-        return Err(Error::invalid(
-            "half_gauge",
-            opts.half_gauge,
-            "must be finite and positive [m]",
-        ));
-    }
-    let newmark = NewmarkConstants::new(opts.dt, opts.gamma, opts.beta)?;
-    let (xa, xb) = track.extent(bridge);
-    let x0 = opts.x_start.unwrap_or(xa);
-    let axles = train.axle_train()?;
-    let (n_steps, t_exit) = passage_steps(&axles, x0, xb, speed, &popts);
-    let distances = train.axle_distances_from_front();
-    let front0 = x0 + distances[0];
-    check_profile_range(
-        profile,
-        x0 - axles.length(),
-        x0 + speed * (n_steps - 1) as f64 * opts.dt,
-    )?;
-
-    let ops = CoupledOperators::new(train, bridge, newmark)?;
-    let rails = bridge.rails();
-    let geo = RunGeometry {
-        right: &rails[track.right],
-        left: &rails[track.left],
-        extent: (xa, xb),
-        front_at_start: front0,
-        speed,
-        half_gauge: opts.half_gauge,
-    };
+    let plan = plan_run(bridge, train, track, speed, outputs, profile, opts)?;
+    let ops = CoupledOperators::new(train, bridge, plan.newmark)?;
+    let (geo, n_steps, t_exit, popts) = (plan.geo, plan.n_steps, plan.t_exit, plan.popts);
     let mut stepper = VbiStepper::new(&ops, train, geo, profile)?;
 
     let (n_v, n_m, n_ws) = (ops.n_v, ops.n_m, train.n_wheelsets());
@@ -228,6 +190,75 @@ pub fn simulate_vbi(
         wheel_forces,
         static_wheel_loads,
         irregularity_seed: profile.seed(),
+    })
+}
+
+/// A checked run: its step constants, geometry and length.
+pub(crate) struct RunPlan<'a> {
+    pub newmark: NewmarkConstants,
+    pub geo: RunGeometry<'a>,
+    pub n_steps: usize,
+    pub t_exit: f64,
+    pub popts: PassageOptions,
+}
+
+/// Checks the inputs of one run (speed, step, tail, track, outputs, Newmark pair, half gauge,
+/// irregularity coverage) and lays out where the train runs.
+pub(crate) fn plan_run<'a>(
+    bridge: &'a ModalBridge,
+    train: &VbiTrain,
+    track: Track,
+    speed: f64,
+    outputs: &OutputPoints,
+    profile: &IrregularityProfile,
+    opts: &VbiOptions,
+) -> Result<RunPlan<'a>> {
+    let popts = PassageOptions {
+        dt: opts.dt,
+        method: Method::Newmark {
+            gamma: opts.gamma,
+            beta: opts.beta,
+        },
+        tail_s: opts.tail_s,
+        record_modal: opts.record_modal,
+        x_start: opts.x_start,
+    };
+    crate::passage::validate(bridge, track, speed, outputs, &popts)?;
+    if !(opts.half_gauge.is_finite() && opts.half_gauge > 0.0) {
+        return Err(Error::invalid(
+            "half_gauge",
+            opts.half_gauge,
+            "must be finite and positive [m]",
+        ));
+    }
+    let newmark = NewmarkConstants::new(opts.dt, opts.gamma, opts.beta)?;
+    let (xa, xb) = track.extent(bridge);
+    let x0 = opts.x_start.unwrap_or(xa);
+    let axles = train.axle_train()?;
+    let (n_steps, t_exit) = passage_steps(&axles, x0, xb, speed, &popts);
+    let distances = train.axle_distances_from_front();
+    let front0 = x0 + distances[0];
+    check_profile_range(
+        profile,
+        x0 - axles.length(),
+        x0 + speed * (n_steps - 1) as f64 * opts.dt,
+    )?;
+
+    let rails = bridge.rails();
+    let geo = RunGeometry {
+        right: &rails[track.right],
+        left: &rails[track.left],
+        extent: (xa, xb),
+        front_at_start: front0,
+        speed,
+        half_gauge: opts.half_gauge,
+    };
+    Ok(RunPlan {
+        newmark,
+        geo,
+        n_steps,
+        t_exit,
+        popts,
     })
 }
 

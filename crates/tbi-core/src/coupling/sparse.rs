@@ -6,6 +6,8 @@
 
 use nalgebra::DMatrix;
 
+use super::lane_kernels::{scale_acc, Lanes, ZERO};
+
 /// A constant sparse matrix in compressed sparse row (CSR) form.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SparseRows {
@@ -170,6 +172,92 @@ impl SparseRows {
     }
 }
 
+/// The same products on lane vectors (one value per run of a lane batch, see
+/// [`super::lane_kernels`]): the matrix entry is broadcast, so one pass over the stored
+/// entries serves every lane.
+impl SparseRows {
+    /// `Σ_j A[i, j] x[j]` per lane.
+    ///
+    /// # Panics
+    /// If `x` is shorter than the number of columns.
+    #[inline(always)]
+    pub fn row_dot_lanes(&self, i: usize, x: &[Lanes]) -> Lanes {
+        assert!(
+            x.len() >= self.n_cols,
+            "vector shorter than the matrix has columns"
+        );
+        self.row_dot_lanes_unchecked(i, x)
+    }
+
+    #[inline(always)]
+    fn row_dot_lanes_unchecked(&self, i: usize, x: &[Lanes]) -> Lanes {
+        let (a, b) = (self.row_start[i], self.row_start[i + 1]);
+        let mut acc = ZERO;
+        for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
+            // SAFETY: every stored column index is < n_cols <= x.len() (checked by callers).
+            scale_acc(&mut acc, v, unsafe { x.get_unchecked(j) });
+        }
+        acc
+    }
+
+    /// `y += s · A x` per lane.
+    ///
+    /// # Panics
+    /// If `x` is shorter than the number of columns or `y` than the number of rows.
+    #[inline(always)]
+    pub fn mul_add_lanes(&self, s: f64, x: &[Lanes], y: &mut [Lanes]) {
+        assert!(
+            x.len() >= self.n_cols,
+            "vector shorter than the matrix has columns"
+        );
+        for (i, yi) in y[..self.n_rows].iter_mut().enumerate() {
+            scale_acc(yi, s, &self.row_dot_lanes_unchecked(i, x));
+        }
+    }
+
+    /// `y[i] = A[i, :] x + c[i]` per lane.
+    ///
+    /// # Panics
+    /// As for [`SparseRows::mul_add_lanes`], or if `c` is shorter than the number of rows.
+    #[inline(always)]
+    pub fn mul_offset_lanes(&self, x: &[Lanes], c: &[f64], y: &mut [Lanes]) {
+        assert!(
+            x.len() >= self.n_cols,
+            "vector shorter than the matrix has columns"
+        );
+        for (i, (yi, ci)) in y[..self.n_rows]
+            .iter_mut()
+            .zip(&c[..self.n_rows])
+            .enumerate()
+        {
+            let mut v = self.row_dot_lanes_unchecked(i, x);
+            for vl in v.iter_mut() {
+                *vl += ci;
+            }
+            *yi = v;
+        }
+    }
+
+    /// `y += s · Aᵀ x` per lane.
+    ///
+    /// # Panics
+    /// If `y` is shorter than the number of columns.
+    #[inline(always)]
+    pub fn mul_add_transposed_lanes(&self, s: f64, x: &[Lanes], y: &mut [Lanes]) {
+        assert!(
+            y.len() >= self.n_cols,
+            "vector shorter than the matrix has columns"
+        );
+        for (i, xi) in x.iter().enumerate().take(self.n_rows) {
+            let (a, b) = (self.row_start[i], self.row_start[i + 1]);
+            for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
+                // SAFETY: j < n_cols <= y.len() (checked above).
+                scale_acc(unsafe { y.get_unchecked_mut(j) }, s * v, xi);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -200,5 +288,42 @@ mod tests {
         let st = SparseRows::from_dense_transposed(&m);
         assert_eq!((st.n_rows(), st.n_cols()), (4, 3));
         assert_eq!(st.row_dot(2, &xt), m[(0, 2)] * 1.0);
+    }
+
+    /// Each lane of the lane products equals the scalar product of that lane.
+    #[test]
+    fn lane_products_equal_the_scalar_ones() {
+        use super::super::lane_kernels::LANES;
+        let m = DMatrix::from_row_slice(
+            3,
+            4,
+            &[1.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, -3.0, 4.0, 0.0, 5.0],
+        );
+        let s = SparseRows::from_dense(&m);
+        let x: Vec<Lanes> = (0..4)
+            .map(|i| std::array::from_fn(|l| (i * 3 + l) as f64 - 2.0))
+            .collect();
+        let xt: Vec<Lanes> = (0..3)
+            .map(|i| std::array::from_fn(|l| (i + l) as f64 * 0.5))
+            .collect();
+        let (mut y, mut yo, mut yt) = (vec![ZERO; 3], vec![ZERO; 3], vec![ZERO; 4]);
+        s.mul_add_lanes(2.0, &x, &mut y);
+        s.mul_offset_lanes(&x, &[1.0, 2.0, 3.0], &mut yo);
+        s.mul_add_transposed_lanes(-1.0, &xt, &mut yt);
+        for l in 0..LANES {
+            let xl: Vec<f64> = x.iter().map(|v| v[l]).collect();
+            let xtl: Vec<f64> = xt.iter().map(|v| v[l]).collect();
+            let (mut ys, mut yts) = (vec![0.0; 3], vec![0.0; 4]);
+            s.mul_add(2.0, &xl, &mut ys);
+            s.mul_add_transposed(-1.0, &xtl, &mut yts);
+            for i in 0..3 {
+                assert_eq!(y[i][l], ys[i]);
+                assert_eq!(yo[i][l], s.row_dot(i, &xl) + [1.0, 2.0, 3.0][i]);
+                assert_eq!(s.row_dot_lanes(i, &x)[l], s.row_dot(i, &xl));
+            }
+            for j in 0..4 {
+                assert!((yt[j][l] - yts[j]).abs() < 1e-15);
+            }
+        }
     }
 }

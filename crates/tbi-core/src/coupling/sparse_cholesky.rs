@@ -12,6 +12,8 @@
 
 use nalgebra::DMatrix;
 
+use super::lane_kernels::{scale_acc, Lanes};
+
 /// `P S Pᵀ = L Lᵀ` with L stored by rows (strictly lower part) and its diagonal.
 #[derive(Debug, Clone)]
 pub struct SparseCholesky {
@@ -94,6 +96,47 @@ impl SparseCholesky {
     }
 }
 
+impl SparseCholesky {
+    /// [`SparseCholesky::solve`] on lane vectors (each lane its own right-hand side).
+    ///
+    /// # Panics
+    /// If `b`, `x` or `work` is shorter than n.
+    #[inline(always)]
+    pub fn solve_lanes(&self, b: &[Lanes], x: &mut [Lanes], work: &mut [Lanes]) {
+        let n = self.n;
+        let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
+        for i in 0..n {
+            let (a, e) = (self.row_start[i], self.row_start[i + 1]);
+            let mut acc = b[self.order[i]];
+            for (&j, &v) in self.cols[a..e].iter().zip(&self.values[a..e]) {
+                // SAFETY: stored columns of row i are j < i < n = y.len().
+                scale_acc(&mut acc, -v, unsafe { y.get_unchecked(j) });
+            }
+            let d = self.inv_diag[i];
+            for l in acc.iter_mut() {
+                *l *= d;
+            }
+            y[i] = acc;
+        }
+        for i in (0..n).rev() {
+            let d = self.inv_diag[i];
+            let mut xi = y[i];
+            for l in xi.iter_mut() {
+                *l *= d;
+            }
+            y[i] = xi;
+            let (a, e) = (self.row_start[i], self.row_start[i + 1]);
+            for (&j, &v) in self.cols[a..e].iter().zip(&self.values[a..e]) {
+                // SAFETY: as above, j < i < n.
+                scale_acc(unsafe { y.get_unchecked_mut(j) }, -v, &xi);
+            }
+        }
+        for i in 0..n {
+            x[self.order[i]] = y[i];
+        }
+    }
+}
+
 /// Greedy minimum-degree elimination order of the graph of `s` (ties: lowest index).
 fn minimum_degree_order(s: &DMatrix<f64>) -> Vec<usize> {
     let n = s.nrows();
@@ -144,6 +187,16 @@ mod tests {
         let r = &s * nalgebra::DVector::from_column_slice(&x);
         for i in 0..n {
             assert!((r[i] - b[i]).abs() < 1e-13, "{i}: {} vs {}", r[i], b[i]);
+        }
+        // The lane solve gives each lane the scalar solution of its own right-hand side.
+        let bl: Vec<super::super::lane_kernels::Lanes> =
+            b.iter().map(|&v| [v, 2.0 * v, -v, v + 1.0]).collect();
+        let (mut xl, mut wl) = (bl.clone(), bl.clone());
+        f.solve_lanes(&bl, &mut xl, &mut wl);
+        for (l, scale) in [(0, 1.0), (1, 2.0), (2, -1.0)] {
+            for i in 0..n {
+                assert!((xl[i][l] - scale * x[i]).abs() < 1e-14);
+            }
         }
         let mut bad = s.clone();
         bad[(3, 3)] = -1.0;

@@ -49,6 +49,60 @@ pub struct RunGeometry<'a> {
     pub half_gauge: f64,
 }
 
+/// Wheelsets `first..last` are on the bridge: xa <= front − d_k <= xb (distances ascending).
+#[inline]
+pub(super) fn wheelsets_on(distances: &[f64], front: f64, (xa, xb): (f64, f64)) -> (usize, usize) {
+    let first = distances.partition_point(|&d| d < front - xb);
+    let last = distances.partition_point(|&d| d <= front - xa);
+    (first, last)
+}
+
+/// The x_w DOFs of the contact rows of wheelsets `first..last`, in contact order: z and θx of
+/// each, or z only on a track whose two rails are one rail line.
+pub(super) fn contact_dofs(
+    wheelset_dofs: &[[usize; 2]],
+    first: usize,
+    last: usize,
+    single_rail: bool,
+    out: &mut Vec<usize>,
+) {
+    out.clear();
+    for dofs in &wheelset_dofs[first..last] {
+        if single_rail {
+            out.push(dofs[0]);
+        } else {
+            out.extend_from_slice(dofs);
+        }
+    }
+}
+
+/// T η, T η̇, T η̈ of wheelset `k` at x (step `n`, for the error): `[z, θx]` of each, with
+/// η̇ = v η′, η̈ = v² η″ (seed 002 Eq. 6, the convective terms only).
+#[inline]
+pub(super) fn wheelset_irregularity(
+    profile: &IrregularityProfile,
+    x: f64,
+    speed: f64,
+    inv_lv: f64,
+    k: usize,
+    n: usize,
+) -> Result<[[f64; 2]; 3]> {
+    let s = profile.wheelset(x).map_err(|e| {
+        Error::invalid(
+            format!("irregularity at wheelset {k} (step {n})"),
+            x,
+            e.to_string(),
+        )
+    })?;
+    let (r, l, v) = (s.right, s.left, speed);
+    let pairs = [
+        (r.value, l.value),
+        (v * r.slope, v * l.slope),
+        (v * v * r.curvature, v * v * l.curvature),
+    ];
+    Ok(pairs.map(|(er, el)| [0.5 * (er + el), (el - er) * inv_lv]))
+}
+
 /// The state of a coupled run and the work buffers of its step.
 pub struct VbiStepper<'a> {
     ops: &'a CoupledOperators,
@@ -63,13 +117,13 @@ pub struct VbiStepper<'a> {
     wheelset_dofs: Vec<[usize; 2]>,
     step: usize,
     /// Vehicle state [x_v; ẋ_v; ẍ_v] (3 n_v) at the current step.
-    veh: Vec<f64>,
+    pub(super) veh: Vec<f64>,
     /// Modal state ξ, ξ̇, ξ̈ at the current step.
-    xi: Vec<f64>,
-    vi: Vec<f64>,
-    ai: Vec<f64>,
+    pub(super) xi: Vec<f64>,
+    pub(super) vi: Vec<f64>,
+    pub(super) ai: Vec<f64>,
     /// [T η; T η̇; T η̈] over x_w (3 n_w) at the current step.
-    eta: Vec<f64>,
+    pub(super) eta: Vec<f64>,
     // wheelsets on the bridge
     active: (usize, usize),
     dofs: Vec<usize>,
@@ -267,10 +321,7 @@ impl<'a> VbiStepper<'a> {
     #[inline(always)]
     fn locate(&mut self, n: usize) -> Result<()> {
         let front = self.front_position(n);
-        let (xa, xb) = self.geo.extent;
-        // Wheelset k is on the bridge when xa <= front − d_k <= xb.
-        let first = self.distances.partition_point(|&d| d < front - xb);
-        let last = self.distances.partition_point(|&d| d <= front - xa);
+        let (first, last) = wheelsets_on(&self.distances, front, self.geo.extent);
         if (first, last) != self.active {
             self.set_active(first, last)?;
         }
@@ -305,26 +356,13 @@ impl<'a> VbiStepper<'a> {
             );
         }
         if self.irregular {
-            let v = self.geo.speed;
             let n_w = self.ops.n_w;
             for (k, &[dz, dr]) in self.wheelset_dofs.iter().enumerate() {
                 let x = front - self.distances[k];
-                let s = self.profile.wheelset(x).map_err(|e| {
-                    Error::invalid(
-                        format!("irregularity at wheelset {k} (step {n})"),
-                        x,
-                        e.to_string(),
-                    )
-                })?;
-                let (r, l) = (s.right, s.left);
-                let pairs = [
-                    (r.value, l.value),
-                    (v * r.slope, v * l.slope),
-                    (v * v * r.curvature, v * v * l.curvature),
-                ];
-                for (order, (er, el)) in pairs.into_iter().enumerate() {
-                    self.eta[order * n_w + dz] = 0.5 * (er + el);
-                    self.eta[order * n_w + dr] = (el - er) * inv_lv;
+                let t_eta = wheelset_irregularity(self.profile, x, self.geo.speed, inv_lv, k, n)?;
+                for (order, [ez, er]) in t_eta.into_iter().enumerate() {
+                    self.eta[order * n_w + dz] = ez;
+                    self.eta[order * n_w + dr] = er;
                 }
             }
         }
@@ -334,14 +372,13 @@ impl<'a> VbiStepper<'a> {
     /// New set of wheelsets on the bridge: their x_w DOFs and the cached E_aa⁻¹.
     fn set_active(&mut self, first: usize, last: usize) -> Result<()> {
         self.active = (first, last);
-        self.dofs.clear();
-        for k in first..last {
-            if self.single_rail {
-                self.dofs.push(self.wheelset_dofs[k][0]);
-            } else {
-                self.dofs.extend_from_slice(&self.wheelset_dofs[k]);
-            }
-        }
+        contact_dofs(
+            &self.wheelset_dofs,
+            first,
+            last,
+            self.single_rail,
+            &mut self.dofs,
+        );
         let p = self.dofs.len();
         self.e_inv = self.ops.e_inverse(&self.dofs)?;
         self.z_buf = DMatrix::zeros(p, p);

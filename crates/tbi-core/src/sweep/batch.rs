@@ -46,9 +46,19 @@ pub fn run_batch<K: RunKernel + ?Sized>(
             .then(cost[b].total_cmp(&cost[a]))
             .then(a.cmp(&b))
     });
+    // Work items: runs of one train in cost order, `group_size` at a time (runs of similar
+    // length share a group, so its lanes end together).
+    let size = kernel.group_size().max(1);
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for &i in &order {
+        match groups.last_mut() {
+            Some(g) if g.len() < size && runs[g[0]].train == runs[i].train => g.push(i),
+            _ => groups.push(vec![i]),
+        }
+    }
     let next = AtomicUsize::new(0);
-    let finished = |train: usize| {
-        if remaining[train].fetch_sub(1, Ordering::AcqRel) == 1 {
+    let finished = |train: usize, n: usize| {
+        if remaining[train].fetch_sub(n, Ordering::AcqRel) == n {
             kernel.done_with_train(train);
         }
     };
@@ -57,14 +67,31 @@ pub fn run_batch<K: RunKernel + ?Sized>(
             return;
         }
         let k = next.fetch_add(1, Ordering::Relaxed);
-        let Some(&i) = order.get(k) else { return };
-        let outcome = catch_unwind(AssertUnwindSafe(|| kernel.run(&runs[i], cancel)));
-        finished(runs[i].train);
+        let Some(group) = groups.get(k) else { return };
+        let specs: Vec<RunSpec> = group.iter().map(|&i| runs[i]).collect();
+        let outcome = if size == 1 {
+            catch_unwind(AssertUnwindSafe(|| {
+                kernel
+                    .run(&specs[0], cancel)
+                    .map_or_else(|e| Some(vec![Err(e)]), |r| r.map(|rec| vec![Ok(rec)]))
+            }))
+        } else {
+            catch_unwind(AssertUnwindSafe(|| kernel.run_group(&specs, cancel)))
+        };
+        finished(specs[0].train, group.len());
         match outcome {
-            Ok(Ok(Some(record))) => sink(i, Ok(record)),
-            Ok(Ok(None)) => return,
-            Ok(Err(e)) => sink(i, Err(RunFailure::Error(e))),
-            Err(panic) => sink(i, Err(RunFailure::Panic(panic_message(panic.as_ref())))),
+            Ok(Some(results)) => {
+                for (&i, result) in group.iter().zip(results) {
+                    sink(i, result.map_err(RunFailure::Error));
+                }
+            }
+            Ok(None) => return,
+            Err(panic) => {
+                let message = panic_message(panic.as_ref());
+                for &i in group {
+                    sink(i, Err(RunFailure::Panic(message.clone())));
+                }
+            }
         }
     };
     if n_threads == Some(0) {

@@ -68,6 +68,26 @@ pub trait RunKernel: Sync {
     /// Called by [`super::run_batch`] once no run of `train` is left, so the kernel can drop
     /// what it cached for that train.
     fn done_with_train(&self, _train: usize) {}
+
+    /// How many runs of one train [`RunKernel::run_group`] computes together (1: one at a
+    /// time). [`super::run_batch`] groups runs of equal train and similar cost.
+    fn group_size(&self) -> usize {
+        1
+    }
+
+    /// Computes runs of one train together: one outcome per run, in order, or `None` when
+    /// `cancel` was raised before they finished. By default one [`RunKernel::run`] each.
+    fn run_group(&self, runs: &[RunSpec], cancel: &AtomicBool) -> Option<Vec<Result<RunRecord>>> {
+        let mut out = Vec::with_capacity(runs.len());
+        for run in runs {
+            match self.run(run, cancel) {
+                Ok(Some(record)) => out.push(Ok(record)),
+                Ok(None) => return None,
+                Err(e) => out.push(Err(e)),
+            }
+        }
+        Some(out)
+    }
 }
 
 /// Checks the parts of a run that every kernel needs: a known train and a usable speed.

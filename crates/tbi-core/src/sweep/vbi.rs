@@ -1,15 +1,24 @@
 //! The vehicle–bridge interaction run kernel: one multibody passage (seed 002 Eqs. 6–13, with
 //! a track-irregularity realisation) reduced to deck peaks and vehicle peaks.
 //!
-//! Each run calls [`crate::coupling::simulate_vbi`] and keeps only the peaks: max |w| and
-//! max |a| per output point (the acceleration low-passed through the modal accelerations when
-//! a filter is set, as for moving loads), max |a| of each car body, and the largest wheel
-//! unloading ΔP/P̄ = max_t (P̄ − P(t))/P̄ of each wheel (seed 001 Eq. 17).
+//! A run keeps only the peaks: max |w| and max |a| per output point (the acceleration
+//! low-passed through the modal accelerations when a filter is set, as for moving loads),
+//! max |a| of each car body, and the largest wheel unloading ΔP/P̄ = max_t (P̄ − P(t))/P̄ of
+//! each wheel (seed 001 Eq. 17).
+//!
+//! A sweep computes the runs of a train [`LANES`] at a time ([`RunKernel::run_group`]: one
+//! [`LaneStepper`] over the train's [`CoupledOperators`], built once per train and kept until
+//! its last run), reducing every step to the peaks as it goes; [`RunKernel::run`] computes one
+//! run through [`crate::coupling::simulate_vbi`] (the reference the group path is tested
+//! against).
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
-use crate::coupling::{simulate_vbi, VbiOptions, VbiTrain};
+use crate::coupling::lane_kernels::{Lanes, LANES, ZERO};
+use crate::coupling::lanes::{LaneRun, LaneStepper};
+use crate::coupling::passage::plan_run;
+use crate::coupling::{simulate_vbi, CoupledOperators, NewmarkConstants, VbiOptions, VbiTrain};
 use crate::error::{Error, Result};
 use crate::irregularity::IrregularityProfile;
 use crate::modal::{ModalBridge, OutputPoints};
@@ -30,6 +39,8 @@ pub struct VbiSweep<'a> {
     opts: VbiOptions,
     lowpass: Option<&'a SosFilter>,
     projection: Projection,
+    /// The constant blocks of each train, built at its first group and dropped after its last.
+    operators: Vec<Mutex<Option<Arc<CoupledOperators>>>>,
 }
 
 impl<'a> VbiSweep<'a> {
@@ -68,6 +79,7 @@ impl<'a> VbiSweep<'a> {
             opts,
             lowpass,
             projection: Projection::new(outputs.shapes(), outputs.len(), outputs.n_modes()),
+            operators: trains.iter().map(|_| Mutex::new(None)).collect(),
         })
     }
 }
@@ -157,6 +169,266 @@ impl RunKernel for VbiSweep<'_> {
             }),
         }))
     }
+
+    fn done_with_train(&self, train: usize) {
+        if let Some(slot) = self.operators.get(train) {
+            *slot.lock().unwrap_or_else(|e| e.into_inner()) = None;
+        }
+    }
+
+    fn group_size(&self) -> usize {
+        LANES
+    }
+
+    fn run_group(&self, runs: &[RunSpec], cancel: &AtomicBool) -> Option<Vec<Result<RunRecord>>> {
+        let mut out: Vec<Option<Result<RunRecord>>> = runs.iter().map(|_| None).collect();
+        let mut planned = Vec::with_capacity(runs.len());
+        for (i, run) in runs.iter().enumerate() {
+            match self.plan(run, runs[0].train) {
+                Ok(plan) => planned.push((i, plan)),
+                Err(e) => out[i] = Some(Err(e)),
+            }
+        }
+        if !planned.is_empty() {
+            let train = &self.trains[runs[0].train];
+            match self.operators_of(runs[0].train, planned[0].1.newmark) {
+                Ok(ops) => {
+                    let records = self.run_lanes(&ops, train, &planned, cancel)?;
+                    for ((i, _), record) in planned.iter().zip(records) {
+                        out[*i] = Some(record);
+                    }
+                }
+                Err(e) => {
+                    let message = e.to_string();
+                    for (i, _) in &planned {
+                        out[*i] = Some(Err(Error::invalid("train", train.name(), message.clone())));
+                    }
+                }
+            }
+        }
+        Some(
+            out.into_iter()
+                .map(|r| r.expect("every run has an outcome"))
+                .collect(),
+        )
+    }
+}
+
+/// A run of a group, checked: its geometry, profile and length.
+struct PlannedRun<'a> {
+    newmark: NewmarkConstants,
+    geo: crate::coupling::RunGeometry<'a>,
+    profile: &'a IrregularityProfile,
+    n_steps: usize,
+    t_exit: f64,
+}
+
+/// The peaks of one lane, accumulated step by step.
+struct LanePeaks {
+    q_block: Vec<f64>,
+    qdd_block: Vec<f64>,
+    qdd_all: Vec<f64>,
+    displacement: Vec<f64>,
+    acceleration: Vec<f64>,
+    car_body: Vec<f64>,
+    unloading: Vec<f64>,
+}
+
+impl<'a> VbiSweep<'a> {
+    fn plan(&self, run: &RunSpec, train: usize) -> Result<PlannedRun<'a>> {
+        check_run_spec(run, self.trains.len())?;
+        if run.train != train {
+            return Err(Error::invalid(
+                "run train index",
+                run.train,
+                "the runs of a group must be of one train",
+            ));
+        }
+        let profile: &'a IrregularityProfile =
+            self.profiles.get(run.realisation).ok_or_else(|| {
+                Error::invalid(
+                    "run realisation",
+                    run.realisation,
+                    format!(
+                        "the sweep has {} irregularity profiles",
+                        self.profiles.len()
+                    ),
+                )
+            })?;
+        let plan = plan_run(
+            self.bridge,
+            &self.trains[run.train],
+            self.track,
+            run.speed,
+            self.outputs,
+            profile,
+            &self.opts,
+        )?;
+        Ok(PlannedRun {
+            newmark: plan.newmark,
+            geo: plan.geo,
+            profile,
+            n_steps: plan.n_steps,
+            t_exit: plan.t_exit,
+        })
+    }
+
+    fn operators_of(
+        &self,
+        train: usize,
+        newmark: NewmarkConstants,
+    ) -> Result<Arc<CoupledOperators>> {
+        let mut slot = self.operators[train]
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        if let Some(ops) = slot.as_ref() {
+            return Ok(ops.clone());
+        }
+        let ops = Arc::new(CoupledOperators::new(
+            &self.trains[train],
+            self.bridge,
+            newmark,
+        )?);
+        *slot = Some(ops.clone());
+        Ok(ops)
+    }
+
+    /// The planned runs stepped together, reduced to their records; `None` if cancelled.
+    fn run_lanes(
+        &self,
+        ops: &CoupledOperators,
+        train: &VbiTrain,
+        planned: &[(usize, PlannedRun<'a>)],
+        cancel: &AtomicBool,
+    ) -> Option<Vec<Result<RunRecord>>> {
+        let lane_runs: Vec<LaneRun> = planned
+            .iter()
+            .map(|(_, p)| LaneRun {
+                geo: p.geo,
+                profile: p.profile,
+            })
+            .collect();
+        let mut stepper = match LaneStepper::new(ops, train, &lane_runs) {
+            Ok(s) => s,
+            Err(e) => {
+                let message = e.to_string();
+                return Some(
+                    planned
+                        .iter()
+                        .map(|_| Err(Error::invalid("lane batch", planned.len(), message.clone())))
+                        .collect(),
+                );
+            }
+        };
+        let (np, nm) = (self.outputs.len(), ops.n_m);
+        let map = train.dof_map();
+        let bodies = train.car_bodies();
+        let expressions: Vec<Vec<(usize, f64)>> =
+            bodies.iter().map(|&b| map.bounce_expression(b)).collect();
+        let n_wheels = 2 * train.n_wheelsets();
+        let static_loads: Vec<f64> = train
+            .static_wheel_loads(self.opts.half_gauge)
+            .into_iter()
+            .flat_map(|(r, l)| [r, l])
+            .collect();
+        let mut peaks: Vec<LanePeaks> = planned
+            .iter()
+            .map(|(_, p)| LanePeaks {
+                q_block: Vec::with_capacity(BLOCK_STEPS * nm),
+                qdd_block: Vec::with_capacity(BLOCK_STEPS * nm),
+                qdd_all: Vec::with_capacity(if self.lowpass.is_some() {
+                    p.n_steps * nm
+                } else {
+                    0
+                }),
+                displacement: vec![0.0; np],
+                acceleration: vec![0.0; np],
+                car_body: vec![0.0; bodies.len()],
+                unloading: vec![f64::NEG_INFINITY; n_wheels],
+            })
+            .collect();
+        let mut scratch = self.projection.buffer();
+        let mut forces: Vec<Lanes> = vec![ZERO; n_wheels];
+        let n_max = planned.iter().map(|(_, p)| p.n_steps).max().unwrap_or(0);
+        for n in 0..n_max {
+            if n > 0 {
+                stepper.advance();
+            }
+            if n % BLOCK_STEPS == 0 && cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            stepper.wheel_forces(&mut forces);
+            let (xi, ai) = stepper.modal_state();
+            let acc_v = stepper.vehicle_acceleration();
+            let mut ended = [false; LANES];
+            for (l, ((_, plan), pk)) in planned.iter().zip(&mut peaks).enumerate() {
+                if n >= plan.n_steps || stepper.lane_error(l).is_some() {
+                    continue;
+                }
+                pk.q_block.extend(xi.iter().map(|v| v[l]));
+                pk.qdd_block.extend(ai.iter().map(|v| v[l]));
+                if self.lowpass.is_some() {
+                    pk.qdd_all.extend(ai.iter().map(|v| v[l]));
+                }
+                for (m, e) in pk.car_body.iter_mut().zip(&expressions) {
+                    let a = e.iter().map(|&(i, c)| c * acc_v[i][l]).sum::<f64>().abs();
+                    *m = if a > *m { a } else { *m };
+                }
+                for ((m, f), p0) in pk.unloading.iter_mut().zip(&forces).zip(&static_loads) {
+                    *m = m.max((p0 - f[l]) / p0);
+                }
+                if pk.q_block.len() == BLOCK_STEPS * nm || n + 1 == plan.n_steps {
+                    self.projection
+                        .max_abs_into(&pk.q_block, &mut scratch, &mut pk.displacement);
+                    if self.lowpass.is_none() {
+                        self.projection.max_abs_into(
+                            &pk.qdd_block,
+                            &mut scratch,
+                            &mut pk.acceleration,
+                        );
+                    }
+                    pk.q_block.clear();
+                    pk.qdd_block.clear();
+                }
+                ended[l] = n + 1 == plan.n_steps;
+            }
+            for (l, _) in ended.iter().enumerate().filter(|(_, &e)| e) {
+                stepper.freeze(l);
+            }
+        }
+        let mut records = Vec::with_capacity(planned.len());
+        for (l, ((_, plan), mut pk)) in planned.iter().zip(peaks).enumerate() {
+            if let Some(e) = stepper.lane_error(l) {
+                records.push(Err(Error::invalid(
+                    format!("VBI run at {:.3} m/s", plan.geo.speed),
+                    "coupled step",
+                    e.to_string(),
+                )));
+                continue;
+            }
+            if let Some(filter) = self.lowpass {
+                if let Err(e) = filter.filtfilt_rows(&mut pk.qdd_all, nm) {
+                    records.push(Err(e));
+                    continue;
+                }
+                for block in pk.qdd_all.chunks(BLOCK_STEPS * nm) {
+                    self.projection
+                        .max_abs_into(block, &mut scratch, &mut pk.acceleration);
+                }
+            }
+            records.push(Ok(RunRecord {
+                max_acceleration: pk.acceleration,
+                max_displacement: pk.displacement,
+                n_steps: plan.n_steps,
+                t_exit: plan.t_exit,
+                vehicle: Some(VehiclePeaks {
+                    max_car_body_acceleration: pk.car_body,
+                    max_wheel_unloading: pk.unloading,
+                }),
+            }));
+        }
+        Some(records)
+    }
 }
 
 #[cfg(test)]
@@ -187,23 +459,45 @@ mod tests {
         (bridge, outputs)
     }
 
-    /// Each record holds the peaks of the full VBI response of the same run.
+    /// Largest relative difference of two peak lists.
+    fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+        assert_eq!(a.len(), b.len());
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs() / y.abs().max(1e-300))
+            .fold(0.0, f64::max)
+    }
+
+    /// Each record of a sweep (runs stepped four at a time in lanes, of different lengths,
+    /// smooth and irregular rails, one lane left empty) holds the peaks of the full VBI response
+    /// of the same run computed alone. The lanes order the same sums differently, so the peaks
+    /// agree to round-off: deck peaks to 1e-9 relative (measured ≤ 2e-11), vehicle peaks to
+    /// 2e-6 (measured ≤ 7e-7). The vehicle bound is looser because ẍ_v comes from differences of
+    /// x_v, which carry the static deflection under gravity: a rounding of x_v is multiplied
+    /// by a0 = 4/dt² and persists in Newmark's acceleration recursion. The same spread appears
+    /// between two single runs whose speeds differ by 4e-16 relative (car-body peaks 2.9e-7,
+    /// deck peaks 2.7e-11, measured when this test was written).
     #[test]
     fn records_equal_peaks_of_simulate_vbi() {
         let (bridge, outputs) = span();
         let train = Arc::new(VbiTrain::from_params(&catalogue_train("HSLM-A1").unwrap()).unwrap());
         let trains = vec![train.clone()];
-        let profiles = vec![Arc::new(IrregularityProfile::zero())];
+        let rough = crate::irregularity::spectral_profile(
+            &crate::irregularity::TrackSpectra::german_low(),
+            &crate::irregularity::SpectralProfileOptions::new(-500.0, 600.0, 7),
+        )
+        .unwrap();
+        let profiles = vec![Arc::new(IrregularityProfile::zero()), Arc::new(rough)];
         let track = Track::new(0, 0);
         let opts = VbiOptions::default();
         let kernel =
             VbiSweep::new(&bridge, &outputs, &trains, &profiles, track, &opts, None).unwrap();
-        let runs: Vec<RunSpec> = [250.0, 324.0]
+        let runs: Vec<RunSpec> = [(250.0, 0), (324.0, 0), (180.0, 1), (300.0, 0), (290.0, 1)]
             .iter()
-            .map(|v| RunSpec {
+            .map(|&(v, realisation)| RunSpec {
                 train: 0,
                 speed: v / 3.6,
-                realisation: 0,
+                realisation,
             })
             .collect();
         let got = Mutex::new(Vec::new());
@@ -213,7 +507,8 @@ mod tests {
         })
         .unwrap();
         let got = got.into_inner().unwrap();
-        assert_eq!(got.len(), 2);
+        assert_eq!(got.len(), runs.len());
+        let mut worst = 0.0_f64;
         for (i, rec) in got {
             let r = simulate_vbi(
                 &bridge,
@@ -221,39 +516,62 @@ mod tests {
                 track,
                 runs[i].speed,
                 &outputs,
-                &profiles[0],
+                &profiles[runs[i].realisation],
                 &opts,
             )
             .unwrap();
-            assert_eq!(
-                rec.max_acceleration,
-                Response::max_abs(&r.bridge.acceleration, 2)
-            );
-            assert_eq!(
-                rec.max_displacement,
-                Response::max_abs(&r.bridge.displacement, 2)
-            );
+            assert_eq!(rec.n_steps, r.n_steps());
             let v = rec.vehicle.unwrap();
-            assert_eq!(
-                v.max_car_body_acceleration,
-                Response::max_abs(&r.car_body_acceleration, r.car_body_labels.len())
-            );
             let nw = 2 * r.n_wheelsets();
-            for w in 0..nw {
-                let p0 = r.static_wheel_loads[w];
-                let direct = (0..r.n_steps())
-                    .map(|n| (p0 - r.wheel_forces[n * nw + w]) / p0)
-                    .fold(f64::NEG_INFINITY, f64::max);
-                assert_eq!(v.max_wheel_unloading[w], direct);
-            }
+            let unloading: Vec<f64> = (0..nw)
+                .map(|w| {
+                    let p0 = r.static_wheel_loads[w];
+                    (0..r.n_steps())
+                        .map(|n| (p0 - r.wheel_forces[n * nw + w]) / p0)
+                        .fold(f64::NEG_INFINITY, f64::max)
+                })
+                .collect();
+            let diffs = [
+                rel_diff(
+                    &rec.max_acceleration,
+                    &Response::max_abs(&r.bridge.acceleration, 2),
+                ),
+                rel_diff(
+                    &rec.max_displacement,
+                    &Response::max_abs(&r.bridge.displacement, 2),
+                ),
+                rel_diff(
+                    &v.max_car_body_acceleration,
+                    &Response::max_abs(&r.car_body_acceleration, r.car_body_labels.len()),
+                ),
+                rel_diff(&v.max_wheel_unloading, &unloading),
+            ];
+            worst = diffs.iter().fold(worst, |a, &b| a.max(b));
+            assert!(
+                diffs[0] < 1e-9 && diffs[1] < 1e-9,
+                "run {i}: deck {diffs:?}"
+            );
+            assert!(
+                diffs[2] < 2e-6 && diffs[3] < 2e-6,
+                "run {i}: vehicle {diffs:?}"
+            );
             // On smooth rails the unloading stays well below the limits of seed 001 Eq. 17.
-            assert!(v.max_wheel_unloading.iter().all(|&u| u < 0.6));
+            if runs[i].realisation == 0 {
+                assert!(v.max_wheel_unloading.iter().all(|&u| u < 0.6));
+            }
         }
+        eprintln!("lane records vs simulate_vbi: worst relative difference {worst:.2e}");
+        // A run that cannot be done fails alone; the other runs of its group complete.
         let bad = RunSpec {
             train: 0,
             speed: 70.0,
-            realisation: 1,
+            realisation: 2,
         };
         assert!(kernel.run(&bad, &cancel).is_err());
+        let group = [runs[0], bad, runs[2]];
+        let outcomes = kernel.run_group(&group, &cancel).unwrap();
+        assert!(outcomes[0].is_ok() && outcomes[2].is_ok());
+        let message = outcomes[1].as_ref().unwrap_err().to_string();
+        assert!(message.contains("realisation"), "{message}");
     }
 }

@@ -1,0 +1,221 @@
+//! The dense inner loops of the coupled step on several runs at once ("lanes").
+//!
+//! A sweep runs one train at many speeds: the same matrices, different states. Every value of
+//! a lane-batched step is a `[f64; LANES]` holding that value for each run, so each multiply
+//! or add below serves `LANES` runs in one SIMD instruction, and the loops carry no horizontal
+//! reductions. Per lane the arithmetic is plain sequential sums (the same order in every
+//! lane), so a lane's numbers do not depend on which other runs share the batch.
+//!
+//! The functions are `#[inline(always)]`: they are compiled inside the caller's step, which is
+//! itself compiled for the baseline target and with AVX2 (see [`super::lanes`]).
+
+/// Runs stepped together. Four f64 fill one AVX2 register.
+pub const LANES: usize = 4;
+
+/// One value for each lane.
+pub type Lanes = [f64; LANES];
+
+pub const ZERO: Lanes = [0.0; LANES];
+
+#[inline(always)]
+pub fn splat(v: f64) -> Lanes {
+    [v; LANES]
+}
+
+/// `acc += a ⊙ b`.
+#[inline(always)]
+pub fn mul_acc(acc: &mut Lanes, a: &Lanes, b: &Lanes) {
+    for l in 0..LANES {
+        acc[l] += a[l] * b[l];
+    }
+}
+
+/// `acc += s a`.
+#[inline(always)]
+pub fn scale_acc(acc: &mut Lanes, s: f64, a: &Lanes) {
+    for l in 0..LANES {
+        acc[l] += s * a[l];
+    }
+}
+
+/// `out[r] = Σ_j cols[r n + j] ⊙ v[j]` for r < p. The p sums advance together over j, so
+/// they are independent chains (no add-latency stall).
+#[inline(always)]
+pub fn project(cols: &[Lanes], n: usize, p: usize, v: &[Lanes], out: &mut [Lanes]) {
+    let (cols, v, out) = (&cols[..n * p], &v[..n], &mut out[..p]);
+    out.fill(ZERO);
+    for (j, vj) in v.iter().enumerate() {
+        for (r, o) in out.iter_mut().enumerate() {
+            mul_acc(o, &cols[r * n + j], vj);
+        }
+    }
+}
+
+/// `out[j] += α Σ_r coef[r] ⊙ cols[r n + j]` for j < n.
+#[inline(always)]
+pub fn combine(cols: &[Lanes], n: usize, p: usize, alpha: f64, coef: &[Lanes], out: &mut [Lanes]) {
+    let (cols, out) = (&cols[..n * p], &mut out[..n]);
+    for (r, c) in coef[..p].iter().enumerate() {
+        let mut c = *c;
+        for x in c.iter_mut() {
+            *x *= alpha;
+        }
+        let col = &cols[r * n..(r + 1) * n];
+        for (o, x) in out.iter_mut().zip(col) {
+            mul_acc(o, &c, x);
+        }
+    }
+}
+
+/// `z[r + p s] = add[r + p s] + Σ_j a[r n + j] ⊙ b[s n + j]` for s ≤ r, mirrored to s > r
+/// (p × p column-major, symmetric when `add` is and b = a·diag).
+#[inline(always)]
+pub fn gram(a: &[Lanes], b: &[Lanes], n: usize, p: usize, add: &[Lanes], z: &mut [Lanes]) {
+    let (a, b, z) = (&a[..n * p], &b[..n * p], &mut z[..p * p]);
+    z.copy_from_slice(&add[..p * p]);
+    for r in 0..p {
+        let ar = &a[r * n..(r + 1) * n];
+        for (j, arj) in ar.iter().enumerate() {
+            for s in 0..=r {
+                let v = &b[s * n + j];
+                mul_acc(&mut z[r + p * s], arj, v);
+            }
+        }
+        for s in 0..r {
+            z[s + p * r] = z[r + p * s];
+        }
+    }
+}
+
+/// In-place Cholesky factor of each lane's p × p symmetric positive definite `z`
+/// (column-major; the lower triangle becomes L, `inv_diag[k]` = 1/L_kk). Returns a bit mask of
+/// the lanes whose matrix is not positive definite (their pivots are replaced by 1 so that the
+/// other lanes' arithmetic is untouched and nothing divides by zero).
+#[inline(always)]
+pub fn cholesky(z: &mut [Lanes], p: usize, inv_diag: &mut [Lanes]) -> u32 {
+    let mut failed = 0u32;
+    for k in 0..p {
+        let mut d = z[k + p * k];
+        for m in 0..k {
+            let lkm = z[k + p * m];
+            for l in 0..LANES {
+                d[l] -= lkm[l] * lkm[l];
+            }
+        }
+        let mut inv = ZERO;
+        for l in 0..LANES {
+            let ok = d[l] > 0.0 && d[l].is_finite();
+            if !ok {
+                failed |= 1 << l;
+            }
+            let root = if ok { d[l].sqrt() } else { 1.0 };
+            z[k + p * k][l] = root;
+            inv[l] = 1.0 / root;
+        }
+        inv_diag[k] = inv;
+        for i in k + 1..p {
+            let mut v = z[i + p * k];
+            for m in 0..k {
+                let (lim, lkm) = (z[i + p * m], z[k + p * m]);
+                for l in 0..LANES {
+                    v[l] -= lim[l] * lkm[l];
+                }
+            }
+            for l in 0..LANES {
+                v[l] *= inv[l];
+            }
+            z[i + p * k] = v;
+        }
+    }
+    failed
+}
+
+/// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`].
+#[inline(always)]
+pub fn cholesky_solve(lower: &[Lanes], inv_diag: &[Lanes], p: usize, x: &mut [Lanes]) {
+    let x = &mut x[..p];
+    for i in 0..p {
+        let mut v = x[i];
+        for m in 0..i {
+            let lim = lower[i + p * m];
+            for l in 0..LANES {
+                v[l] -= lim[l] * x[m][l];
+            }
+        }
+        for l in 0..LANES {
+            v[l] *= inv_diag[i][l];
+        }
+        x[i] = v;
+    }
+    for i in (0..p).rev() {
+        let mut v = x[i];
+        for m in i + 1..p {
+            let lmi = lower[m + p * i];
+            for l in 0..LANES {
+                v[l] -= lmi[l] * x[m][l];
+            }
+        }
+        for l in 0..LANES {
+            v[l] *= inv_diag[i][l];
+        }
+        x[i] = v;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each lane of every kernel equals the plain scalar computation of that lane.
+    #[test]
+    fn every_lane_equals_the_scalar_computation() {
+        let (n, p) = (9, 5);
+        let val = |i: usize, l: usize| (((i * 7 + 3 * l) % 13) as f64 - 6.0) / 3.0;
+        let a: Vec<Lanes> = (0..n * p)
+            .map(|i| std::array::from_fn(|l| val(i, l)))
+            .collect();
+        let v: Vec<Lanes> = (0..n)
+            .map(|i| std::array::from_fn(|l| (i as f64 + l as f64).cos()))
+            .collect();
+        let mut out = vec![ZERO; p];
+        project(&a, n, p, &v, &mut out);
+        // An SPD matrix per lane: Gram of a plus a diagonal.
+        let add: Vec<Lanes> = (0..p * p)
+            .map(|k| if k % (p + 1) == 0 { splat(2.0) } else { ZERO })
+            .collect();
+        let mut z = vec![ZERO; p * p];
+        gram(&a, &a, n, p, &add, &mut z);
+        let zs = z.clone();
+        let mut inv = vec![ZERO; p];
+        assert_eq!(cholesky(&mut z, p, &mut inv), 0);
+        let mut x = out.clone();
+        cholesky_solve(&z, &inv, p, &mut x);
+        for l in 0..LANES {
+            for r in 0..p {
+                let want: f64 = (0..n).map(|j| a[r * n + j][l] * v[j][l]).sum();
+                assert!((out[r][l] - want).abs() < 1e-13);
+                // (Z x)_r = out_r
+                let zx: f64 = (0..p).map(|s| zs[r + p * s][l] * x[s][l]).sum();
+                assert!(
+                    (zx - out[r][l]).abs() < 1e-10 * (1.0 + want.abs()),
+                    "{zx} vs {want}"
+                );
+            }
+        }
+        let mut c = v.clone();
+        combine(&a, n, p, -2.0, &out, &mut c);
+        for l in 0..LANES {
+            for j in 0..n {
+                let want = v[j][l] - 2.0 * (0..p).map(|r| out[r][l] * a[r * n + j][l]).sum::<f64>();
+                assert!((c[j][l] - want).abs() < 1e-12);
+            }
+        }
+        // A lane with an indefinite matrix is reported; the others are factored.
+        let mut bad = zs.clone();
+        bad[0][2] = -1.0;
+        assert_eq!(cholesky(&mut bad, p, &mut inv), 1 << 2);
+        for l in [0, 1, 3] {
+            assert_eq!(bad[p * p - 1][l], z[p * p - 1][l]);
+        }
+    }
+}
