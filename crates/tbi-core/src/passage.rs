@@ -7,6 +7,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
+use crate::integrate::stability::check_step;
 use crate::integrate::{integrate_modal, Method, ModalHistory};
 use crate::modal::{ModalBridge, OutputPoints};
 use crate::rules::{check_run, Warning};
@@ -202,6 +203,28 @@ pub fn simulate_moving_loads(
     ))
 }
 
+/// The moving-load modal equations are uncoupled: Newmark with (γ, β) is stable when the
+/// highest bridge mode is, so a conditionally stable pair (β = 1/12 …) is checked against
+/// ω_max (crate::integrate::stability).
+pub(crate) fn check_newmark_step(
+    bridge: &ModalBridge,
+    gamma: f64,
+    beta: f64,
+    dt: f64,
+) -> Result<()> {
+    let f_max = bridge
+        .frequencies_hz()
+        .iter()
+        .fold(0.0_f64, |a, &f| a.max(f));
+    check_step(
+        gamma,
+        beta,
+        dt,
+        2.0 * std::f64::consts::PI * f_max,
+        &format!("the highest bridge mode ({f_max:.2} Hz)"),
+    )
+}
+
 pub(crate) fn validate(
     bridge: &ModalBridge,
     track: Track,
@@ -237,14 +260,7 @@ pub(crate) fn validate(
         }
     }
     if let Method::Newmark { gamma, beta } = opts.method {
-        if !(gamma >= 0.5 && beta >= 0.25 * (0.5 + gamma).powi(2) - 1e-12) {
-            // Unconditional stability: γ ≥ 1/2, β ≥ (γ + 1/2)²/4.
-            return Err(Error::invalid(
-                "newmark (gamma, beta)",
-                format!("({gamma}, {beta})"),
-                "not unconditionally stable: need gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4",
-            ));
-        }
+        check_newmark_step(bridge, gamma, beta, opts.dt)?;
     }
     if outputs.n_modes() != bridge.n_modes() {
         return Err(Error::invalid(

@@ -62,13 +62,27 @@ fn bad_run_parameters_are_named() {
     .contains("half_gauge"));
     assert!(message(
         &VbiOptions {
-            beta: 0.1,
+            gamma: 0.4,
             ..ok.clone()
         },
         10.0,
         &zero
     )
     .contains("gamma, beta"));
+    // Fox-Goodwin beyond its stability limit (modes at 5 and 20 Hz: the limit is ~17 ms).
+    let e = message(
+        &VbiOptions {
+            dt: 0.05,
+            beta: 1.0 / 12.0,
+            ..ok.clone()
+        },
+        10.0,
+        &zero,
+    );
+    assert!(
+        e.contains("conditionally stable") && e.contains("or beta = 1/4"),
+        "{e}"
+    );
     assert!(message(
         &VbiOptions {
             x_start: Some(f64::INFINITY),

@@ -35,6 +35,7 @@
 //!
 //! Equations, validation and measured cost: docs/vbi-coupling.md.
 
+pub mod frequency_bound;
 pub mod kernels;
 pub mod lane_kernels;
 pub mod lanes;
@@ -47,6 +48,7 @@ pub mod sparse_cholesky;
 pub mod stepper;
 pub mod vbi_train;
 
+pub use frequency_bound::CoupledFrequencyBound;
 pub use newmark::NewmarkConstants;
 pub use operators::CoupledOperators;
 pub use passage::{simulate_vbi, VbiOptions, VbiResponse, VehicleHistory, STANDARD_HALF_GAUGE};

@@ -6,6 +6,15 @@
 //! `ẏ_{n+1} = ẏ_n + h ((1 − γ) ÿ_n + γ ÿ_{n+1})`.
 
 use crate::error::{Error, Result};
+use crate::integrate::stability::{check_step, NewmarkStability};
+
+fn check_h(h: f64) -> Result<()> {
+    if h.is_finite() && h > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid("dt", h, "must be finite and positive [s]"))
+    }
+}
 
 /// The constants a0 … a5 of one step size h and one (γ, β).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,26 +38,40 @@ pub struct NewmarkConstants {
 }
 
 impl NewmarkConstants {
-    /// Constants for step `h` [s]; (γ, β) must be unconditionally stable.
+    /// Constants for step `h` [s]; (γ, β) must be unconditionally stable (β = 1/4 …).
     ///
     /// # Errors
-    /// `InvalidParameter` unless h > 0 is finite, γ ≥ 1/2 and β ≥ (γ + 1/2)²/4.
+    /// `InvalidParameter` unless h > 0 is finite, γ ≥ 1/2 and β ≥ (γ + 1/2)²/4; a
+    /// conditionally stable pair needs the frequency bound of [`Self::for_system`].
     pub fn new(h: f64, gamma: f64, beta: f64) -> Result<Self> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(Error::invalid("dt", h, "must be finite and positive [s]"));
-        }
-        if !(gamma.is_finite()
-            && beta.is_finite()
-            && gamma >= 0.5
-            && beta >= 0.25 * (0.5 + gamma).powi(2) - 1e-12)
-        {
+        check_h(h)?;
+        if NewmarkStability::of(gamma, beta)? != NewmarkStability::Unconditional {
             return Err(Error::invalid(
                 "newmark (gamma, beta)",
                 format!("({gamma}, {beta})"),
-                "not unconditionally stable: need gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4",
+                "not unconditionally stable (beta < (gamma + 1/2)^2 / 4): this path has no \
+                 bound on the system's highest frequency to check the step against",
             ));
         }
-        Ok(NewmarkConstants {
+        Ok(Self::build(h, gamma, beta))
+    }
+
+    /// Constants for step `h` [s] of a system whose circular frequencies are at most
+    /// `omega_max` [rad/s] (`what` names that bound in the error): any γ ≥ 1/2, β > 0, a
+    /// conditionally stable pair (e.g. β = 1/12) only for a step within the stability limit
+    /// ([`crate::integrate::stability::check_step`]).
+    ///
+    /// # Errors
+    /// `InvalidParameter` for a bad step or pair, or a step beyond the limit (the message
+    /// gives the largest admissible step).
+    pub fn for_system(h: f64, gamma: f64, beta: f64, omega_max: f64, what: &str) -> Result<Self> {
+        check_h(h)?;
+        check_step(gamma, beta, h, omega_max, what)?;
+        Ok(Self::build(h, gamma, beta))
+    }
+
+    fn build(h: f64, gamma: f64, beta: f64) -> Self {
+        NewmarkConstants {
             gamma,
             beta,
             h,
@@ -58,7 +81,7 @@ impl NewmarkConstants {
             a3: 0.5 / beta - 1.0,
             a4: gamma / beta - 1.0,
             a5: h * (0.5 * gamma / beta - 1.0),
-        })
+        }
     }
 
     /// `(u, w)` of one coordinate with state `(y, ẏ, ÿ)` at t_n.
@@ -103,5 +126,9 @@ mod tests {
         assert!(NewmarkConstants::new(1e-3, 0.5, 0.1).is_err());
         assert!(NewmarkConstants::new(0.0, 0.5, 0.25).is_err());
         assert!(NewmarkConstants::new(1e-3, 0.6, 0.3025).is_ok());
+        // Fox-Goodwin: only with a bound, and only within the limit (0.9 √6 / 1 ms = 2205).
+        assert!(NewmarkConstants::new(1e-3, 0.5, 1.0 / 12.0).is_err());
+        assert!(NewmarkConstants::for_system(1e-3, 0.5, 1.0 / 12.0, 2200.0, "x").is_ok());
+        assert!(NewmarkConstants::for_system(1e-3, 0.5, 1.0 / 12.0, 2210.0, "x").is_err());
     }
 }

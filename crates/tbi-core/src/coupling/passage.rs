@@ -1,10 +1,12 @@
 //! One passage of a multibody train over a modal bridge (the VBI model of seed 002).
 
+use super::frequency_bound::CoupledFrequencyBound;
 use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
 use super::stepper::{RunGeometry, VbiStepper};
 use super::vbi_train::VbiTrain;
 use crate::error::{Error, Result};
+use crate::integrate::stability::NewmarkStability;
 use crate::integrate::{Method, ModalHistory};
 use crate::irregularity::IrregularityProfile;
 use crate::modal::{ModalBridge, OutputPoints};
@@ -23,7 +25,9 @@ pub const STANDARD_HALF_GAUGE: f64 = 0.7175;
 pub struct VbiOptions {
     /// Time step [s].
     pub dt: f64,
-    /// Newmark γ and β (unconditionally stable: γ ≥ 1/2, β ≥ (γ + 1/2)²/4).
+    /// Newmark γ ≥ 1/2 and β > 0: β ≥ (γ + 1/2)²/4 is unconditionally stable; a smaller β
+    /// (Fox–Goodwin 1/12: fourth-order phase) needs a step within the stability limit of
+    /// the coupled system (crate::coupling::frequency_bound), checked by [`simulate_vbi`].
     pub gamma: f64,
     pub beta: f64,
     /// Free vibration after the last axle has left the bridge [s].
@@ -193,6 +197,22 @@ pub fn simulate_vbi(
     })
 }
 
+/// The step constants; a conditionally stable (γ, β) (β = 1/12 …) only for a step within the
+/// limit of the coupled system's frequency bound ([`CoupledFrequencyBound`]).
+fn newmark_constants(
+    bridge: &ModalBridge,
+    train: &VbiTrain,
+    track: Track,
+    opts: &VbiOptions,
+) -> Result<NewmarkConstants> {
+    let (h, gamma, beta) = (opts.dt, opts.gamma, opts.beta);
+    if NewmarkStability::of(gamma, beta)? == NewmarkStability::Unconditional {
+        return NewmarkConstants::new(h, gamma, beta);
+    }
+    let bound = CoupledFrequencyBound::new(train, bridge, track, opts.half_gauge)?;
+    NewmarkConstants::for_system(h, gamma, beta, bound.omega_max, &bound.describe())
+}
+
 /// A checked run: its step constants, geometry and length.
 pub(crate) struct RunPlan<'a> {
     pub newmark: NewmarkConstants,
@@ -231,7 +251,7 @@ pub(crate) fn plan_run<'a>(
             "must be finite and positive [m]",
         ));
     }
-    let newmark = NewmarkConstants::new(opts.dt, opts.gamma, opts.beta)?;
+    let newmark = newmark_constants(bridge, train, track, opts)?;
     let (xa, xb) = track.extent(bridge);
     let x0 = opts.x_start.unwrap_or(xa);
     let axles = train.axle_train()?;

@@ -7,6 +7,7 @@
 pub mod exact;
 pub mod modal_integrator;
 pub mod newmark;
+pub mod stability;
 
 pub use modal_integrator::{integrate_modal, ModalHistory};
 

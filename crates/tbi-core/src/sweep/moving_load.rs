@@ -52,7 +52,7 @@ impl<'a> MovingLoadSweep<'a> {
         opts: &PassageOptions,
         lowpass: Option<&'a SosFilter>,
     ) -> Result<Self> {
-        validate_options(opts)?;
+        validate_options(opts, bridge)?;
         if outputs.n_modes() != bridge.n_modes() {
             return Err(Error::invalid(
                 "outputs",
@@ -255,7 +255,7 @@ fn validate_track(track: &Track, bridge: &ModalBridge, train: &str) -> Result<()
     Ok(())
 }
 
-fn validate_options(opts: &PassageOptions) -> Result<()> {
+fn validate_options(opts: &PassageOptions, bridge: &ModalBridge) -> Result<()> {
     if !(opts.dt.is_finite() && opts.dt > 0.0) {
         return Err(Error::invalid(
             "dt",
@@ -276,14 +276,7 @@ fn validate_options(opts: &PassageOptions) -> Result<()> {
         }
     }
     if let Method::Newmark { gamma, beta } = opts.method {
-        // Unconditional stability: γ ≥ 1/2, β ≥ (γ + 1/2)²/4.
-        if !(gamma >= 0.5 && beta >= 0.25 * (0.5 + gamma).powi(2) - 1e-12) {
-            return Err(Error::invalid(
-                "newmark (gamma, beta)",
-                format!("({gamma}, {beta})"),
-                "not unconditionally stable: need gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4",
-            ));
-        }
+        crate::passage::check_newmark_step(bridge, gamma, beta, opts.dt)?;
     }
     Ok(())
 }
