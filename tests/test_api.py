@@ -71,7 +71,8 @@ def test_lowpass_on_modal_accelerations_equals_filtering_the_outputs(bridge):
     (dict(speed_kmh=100, speed_m_s=20), "exactly one"),
     (dict(speed_kmh=100, dt=0.0), "dt"),
     (dict(speed_kmh=100, method="rk4"), "method"),
-    (dict(speed_kmh=100, gamma=0.5, beta=0.1), "unconditionally stable"),
+    (dict(speed_kmh=100, gamma=0.4, beta=0.3), "gamma >= 1/2"),
+    (dict(speed_kmh=100, dt=0.05, beta=1 / 12), "conditionally stable"),
     (dict(speed_kmh=100, outputs=99.0), "outside rail line"),
     (dict(speed_kmh=100, tail_s=-1), "tail_s"),
 ])

@@ -105,7 +105,7 @@ def test_bad_inputs_give_clear_errors_not_crashes(beam):
     with pytest.raises(ValueError, match="half_gauge"):
         tbi.simulate(beam, vbi, speed_kmh=200, half_gauge_m=float("nan"))
     with pytest.raises(ValueError, match="gamma, beta"):
-        tbi.simulate(beam, vbi, speed_kmh=200, beta=0.1)
+        tbi.simulate(beam, vbi, speed_kmh=200, gamma=0.4)  # beta < 1/4 needs a step check, gamma < 1/2 never runs
     with pytest.raises(ValueError, match="dt"):
         tbi.simulate(beam, vbi, speed_kmh=200, dt=-1.0)
     # A custom train that is not a train: the matrix is named.
