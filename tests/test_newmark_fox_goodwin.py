@@ -108,8 +108,40 @@ def test_vbi_with_fox_goodwin_is_dt_independent_with_all_modes(n, speed_kmh):
         assert abs(peak(1e-3, 0.25) / peak(5e-4, 0.25) - 1) > 1e-2
 
 
-def test_sweep_options_accept_fox_goodwin():
-    """The sweep's SolverOptions carry β = 1/12 to the core (no Python-side restriction)."""
-    from tbi.sweep.engine import SolverOptions
+def test_sweeps_run_fox_goodwin_and_refuse_a_step_beyond_the_limit():
+    """The parallel sweeps take β = 1/12 to the core: the TLM sweep's and the VBI sweep's peaks
+    equal single tbi.simulate / _core.simulate_vbi runs, and a 20 ms step is refused with the
+    limit (7.797 ms for the 45 Hz top mode of the bundled span). Tolerances: TLM 1e-12 of the
+    peak (same arithmetic, blocked differently); VBI 1e-9 relative: the sweep's lane stepper
+    differs from the single run by 1.5e-11 here, and by 5e-11 with β = 1/4 on the same run
+    (measured), a rounding difference of the lane kernel, not of β."""
+    from tbi import _core
+    from tbi.sweep import sweep_speeds
 
-    assert SolverOptions(beta=FOX_GOODWIN).as_dict()["beta"] == FOX_GOODWIN
+    bridge = tbi.Bridge.from_file(REPO / "examples" / "ss25" / "ss25.modes", damping=0.01)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", tbi.TbiWarning)
+        sw = sweep_speeds(bridge, [tbi.trains.hslm_a(4)], [250.0], outputs="deck_axis", beta=FOX_GOODWIN)
+        r = tbi.simulate(bridge, tbi.trains.hslm_a(4), speed_kmh=250.0, outputs="deck_axis", beta=FOX_GOODWIN)
+        with pytest.raises(ValueError, match=r"use dt <= 7\.7970 ms or beta = 1/4"):
+            sweep_speeds(bridge, [tbi.trains.hslm_a(4)], [250.0], outputs="deck_axis", beta=FOX_GOODWIN, dt=0.02)
+    a = r.max_abs_acceleration()
+    np.testing.assert_allclose(sw.max_acceleration[0, 0], a, rtol=0, atol=1e-12 * a.max())
+
+    points = bridge.output_points(["midspan", "quarter_span"])
+    track = bridge.default_track()
+    train = _core.VbiTrain.from_catalogue("HSLM-A1")
+    common = dict(left_rail=track.left, right_rail=track.right, gamma=0.5, beta=FOX_GOODWIN, tail_s=1.0,
+                  x_start=None, half_gauge=0.7175)
+    got = {}
+    _core.sweep_vbi(bridge._core, points, trains=[train], profiles=[_core.IrregularityProfile.zero()],
+                    runs=[(0, 90.0, 0)], dt=1e-3, lowpass_sos=None, n_threads=1,
+                    on_record=lambda i, *rec: got.__setitem__(i, rec), **common)
+    single = _core.simulate_vbi(bridge._core, points, train, speed=90.0, dt=1e-3, record_modal=False,
+                                record_vehicle=False, **common)
+    peak = np.abs(single["acceleration"]).max(axis=0)
+    np.testing.assert_allclose(got[0][0], peak, rtol=1e-9, atol=0)
+    with pytest.raises(ValueError, match="conditionally stable.*or beta = 1/4"):
+        _core.sweep_vbi(bridge._core, points, trains=[train], profiles=[_core.IrregularityProfile.zero()],
+                        runs=[(0, 90.0, 0)], dt=0.02, lowpass_sos=None, n_threads=1,
+                        on_record=lambda *rec: None, **common)

@@ -36,6 +36,9 @@ class OutputPoints:
     def shapes(self) -> npt.NDArray[np.float64]: ...
     def select_modes(self, modes: list[int]) -> OutputPoints: ...
 
+# gamma, beta (Newmark, here and below): gamma >= 1/2, beta > 0; beta < (gamma + 1/2)^2 / 4
+# (e.g. Fox-Goodwin 1/12) only if dt <= 0.9 / (Omega_max sqrt(gamma/2 - beta)) for a bound
+# Omega_max [rad/s] on the highest frequency (bridge modes; VBI: coupled bound), else ValueError.
 def simulate_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, axle_positions: npt.NDArray[np.float64],
                           axle_loads: npt.NDArray[np.float64], train_name: str, left_rail: str, right_rail: str,
                           left_share: float, speed: float, dt: float, method: str, gamma: float, beta: float,

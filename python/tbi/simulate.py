@@ -59,6 +59,13 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
     dt : time step [s].
     method : "newmark" (Newmark-β with ``gamma``, ``beta``; default average acceleration) or
         "exact" (exact for loads linear between steps). Accuracy of each: docs/numerics.md.
+    gamma, beta : Newmark parameters [-], default 1/2, 1/4 (average acceleration, stable for
+        any dt, period error ≈ (ωh)²/12). Need gamma ≥ 1/2, beta > 0. A beta below
+        (gamma + 1/2)²/4 is only conditionally stable and runs only if dt ≤ 0.9/(Ω_max
+        √(gamma/2 − beta)), Ω_max [rad/s] a rigorous bound on the highest frequency (the highest
+        bridge mode for TLM, a coupled train–bridge bound for VBI, docs/numerics.md); else a
+        ValueError gives the largest admissible dt. ``beta=1/12`` (Fox–Goodwin) has period error
+        ≈ (ωh)⁴/480 and makes the peaks of the high modes dt-independent (limit ω dt < 2.2).
     tail_s : free vibration after the train has left [s].
     track : the rails the train runs on; default :meth:`Bridge.default_track`.
     x_start : position of the first axle at t = 0 [m]; default the start of the track.

@@ -33,7 +33,11 @@ RecordCallback = Callable[[int, np.ndarray, np.ndarray, int, float], None]
 
 @dataclass(frozen=True)
 class SolverOptions:
-    """Time integration and evaluation settings shared by every run (as :func:`tbi.simulate`)."""
+    """Time integration and evaluation settings shared by every run (as :func:`tbi.simulate`).
+
+    ``gamma``, ``beta``: Newmark parameters; a conditionally stable ``beta`` (e.g. 1/12,
+    Fox–Goodwin) is checked against dt by the core (ValueError naming the frequency bound and the
+    largest admissible dt), see :func:`tbi.simulate`."""
 
     dt: float = 1e-3
     method: str = "newmark"
