@@ -60,7 +60,7 @@ fn coupled_omega_max(train: &VbiTrain, bridge: &ModalBridge, track: Track, front
 }
 
 /// HSLM-A10 on the benchmark deck (3 × 25 m, 25 modes to 52.6 Hz, track 1): the bound is
-/// above the true Ω_max at every position (1 to ~26 wheelsets on the deck) and within 1.6×
+/// above the true Ω_max at every position (1 to 10 of the 36 wheelsets on the deck) and within 1.6×
 /// of the largest. Measured: bound 331.5 rad/s (the bridge part; vehicle part 65.3), true
 /// 328.5–330.7 rad/s (the 52.6 Hz mode lowered by the wheelset mass): ratio 1.002–1.009.
 #[test]
