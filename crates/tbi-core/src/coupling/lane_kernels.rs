@@ -22,67 +22,163 @@ pub fn splat(v: f64) -> Lanes {
     [v; LANES]
 }
 
-/// `acc += a ⊙ b`.
+/// `acc + a ⊙ b`. By value, so that the compiler sees four independent lanes (one SIMD
+/// multiply and add) rather than stores that might alias the operands.
 #[inline(always)]
-pub fn mul_acc(acc: &mut Lanes, a: &Lanes, b: &Lanes) {
+pub fn madd(acc: Lanes, a: Lanes, b: Lanes) -> Lanes {
+    let mut r = acc;
     for l in 0..LANES {
-        acc[l] += a[l] * b[l];
+        r[l] += a[l] * b[l];
     }
+    r
 }
 
-/// `acc += s a`.
+/// `acc + s a`.
 #[inline(always)]
-pub fn scale_acc(acc: &mut Lanes, s: f64, a: &Lanes) {
+pub fn sadd(acc: Lanes, s: f64, a: Lanes) -> Lanes {
+    let mut r = acc;
     for l in 0..LANES {
-        acc[l] += s * a[l];
+        r[l] += s * a[l];
     }
+    r
 }
 
-/// `out[r] = Σ_j cols[r n + j] ⊙ v[j]` for r < p. The p sums advance together over j, so
-/// they are independent chains (no add-latency stall).
+/// Four dot products of length n at once, `Σ_j rows[k][j] ⊙ v[j]` (in registers; the four
+/// chains hide the add latency).
+#[inline(always)]
+fn dot4(rows: [&[Lanes]; 4], v: &[Lanes], init: [Lanes; 4]) -> [Lanes; 4] {
+    let n = v.len();
+    let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
+    let [mut a0, mut a1, mut a2, mut a3] = init;
+    for j in 0..n {
+        let x = v[j];
+        a0 = madd(a0, r0[j], x);
+        a1 = madd(a1, r1[j], x);
+        a2 = madd(a2, r2[j], x);
+        a3 = madd(a3, r3[j], x);
+    }
+    [a0, a1, a2, a3]
+}
+
+/// One dot product of length n, `init + Σ_j a[j] ⊙ v[j]`.
+#[inline(always)]
+fn dot1(a: &[Lanes], v: &[Lanes], init: Lanes) -> Lanes {
+    let mut acc = init;
+    for (x, y) in a.iter().zip(v) {
+        acc = madd(acc, *x, *y);
+    }
+    acc
+}
+
+/// `out[r] = Σ_j cols[r n + j] ⊙ v[j]` for r < p.
 #[inline(always)]
 pub fn project(cols: &[Lanes], n: usize, p: usize, v: &[Lanes], out: &mut [Lanes]) {
     let (cols, v, out) = (&cols[..n * p], &v[..n], &mut out[..p]);
-    out.fill(ZERO);
-    for (j, vj) in v.iter().enumerate() {
-        for (r, o) in out.iter_mut().enumerate() {
-            mul_acc(o, &cols[r * n + j], vj);
-        }
+    let col = |r: usize| &cols[r * n..(r + 1) * n];
+    let mut r = 0;
+    while r + 4 <= p {
+        let got = dot4([col(r), col(r + 1), col(r + 2), col(r + 3)], v, [ZERO; 4]);
+        out[r..r + 4].copy_from_slice(&got);
+        r += 4;
+    }
+    for r in r..p {
+        out[r] = dot1(col(r), v, ZERO);
     }
 }
 
-/// `out[j] += α Σ_r coef[r] ⊙ cols[r n + j]` for j < n.
+/// `out[j] += α Σ_r coef[r] ⊙ cols[r n + j]` for j < n (the terms added in order of r).
 #[inline(always)]
 pub fn combine(cols: &[Lanes], n: usize, p: usize, alpha: f64, coef: &[Lanes], out: &mut [Lanes]) {
     let (cols, out) = (&cols[..n * p], &mut out[..n]);
-    for (r, c) in coef[..p].iter().enumerate() {
-        let mut c = *c;
+    let scaled = |r: usize| {
+        let mut c = coef[r];
         for x in c.iter_mut() {
             *x *= alpha;
         }
-        let col = &cols[r * n..(r + 1) * n];
-        for (o, x) in out.iter_mut().zip(col) {
-            mul_acc(o, &c, x);
+        c
+    };
+    let mut r = 0;
+    while r + 4 <= p {
+        let (c0, c1, c2, c3) = (scaled(r), scaled(r + 1), scaled(r + 2), scaled(r + 3));
+        let (x0, x1) = (&cols[r * n..(r + 1) * n], &cols[(r + 1) * n..(r + 2) * n]);
+        let (x2, x3) = (
+            &cols[(r + 2) * n..(r + 3) * n],
+            &cols[(r + 3) * n..(r + 4) * n],
+        );
+        for j in 0..n {
+            let o = madd(
+                madd(madd(madd(out[j], c0, x0[j]), c1, x1[j]), c2, x2[j]),
+                c3,
+                x3[j],
+            );
+            out[j] = o;
+        }
+        r += 4;
+    }
+    for r in r..p {
+        let c = scaled(r);
+        let x = &cols[r * n..(r + 1) * n];
+        for j in 0..n {
+            out[j] = madd(out[j], c, x[j]);
         }
     }
 }
 
-/// `z[r + p s] = add[r + p s] + Σ_j a[r n + j] ⊙ b[s n + j]` for s ≤ r, mirrored to s > r
-/// (p × p column-major, symmetric when `add` is and b = a·diag).
+/// `z[r + p s] = add[r + p s] + Σ_j a[r n + j] w[j] ⊙ a[s n + j]` for s ≤ r, mirrored to
+/// s > r (p × p column-major; symmetric when `add` is). `row` (n) is scratch.
 #[inline(always)]
-pub fn gram(a: &[Lanes], b: &[Lanes], n: usize, p: usize, add: &[Lanes], z: &mut [Lanes]) {
-    let (a, b, z) = (&a[..n * p], &b[..n * p], &mut z[..p * p]);
-    z.copy_from_slice(&add[..p * p]);
+pub fn gram(
+    a: &[Lanes],
+    w: &[f64],
+    n: usize,
+    p: usize,
+    add: &[Lanes],
+    z: &mut [Lanes],
+    row: &mut [Lanes],
+) {
+    let (a, w, z, add, row) = (
+        &a[..n * p],
+        &w[..n],
+        &mut z[..p * p],
+        &add[..p * p],
+        &mut row[..n],
+    );
+    fn col(m: &[Lanes], n: usize, r: usize) -> &[Lanes] {
+        &m[r * n..(r + 1) * n]
+    }
     for r in 0..p {
-        let ar = &a[r * n..(r + 1) * n];
-        for (j, arj) in ar.iter().enumerate() {
-            for s in 0..=r {
-                let v = &b[s * n + j];
-                mul_acc(&mut z[r + p * s], arj, v);
-            }
+        for ((x, y), wj) in row.iter_mut().zip(col(a, n, r)).zip(w) {
+            *x = sadd(ZERO, *wj, *y);
         }
-        for s in 0..r {
-            z[s + p * r] = z[r + p * s];
+        let ar = &*row;
+        let mut s = 0;
+        while s + 4 <= r + 1 {
+            let init = [
+                add[r + p * s],
+                add[r + p * (s + 1)],
+                add[r + p * (s + 2)],
+                add[r + p * (s + 3)],
+            ];
+            let got = dot4(
+                [
+                    col(a, n, s),
+                    col(a, n, s + 1),
+                    col(a, n, s + 2),
+                    col(a, n, s + 3),
+                ],
+                ar,
+                init,
+            );
+            for k in 0..4 {
+                z[r + p * (s + k)] = got[k];
+                z[(s + k) + p * r] = got[k];
+            }
+            s += 4;
+        }
+        for s in s..=r {
+            let v = dot1(col(a, n, s), ar, add[r + p * s]);
+            z[r + p * s] = v;
+            z[s + p * r] = v;
         }
     }
 }
@@ -184,7 +280,8 @@ mod tests {
             .map(|k| if k % (p + 1) == 0 { splat(2.0) } else { ZERO })
             .collect();
         let mut z = vec![ZERO; p * p];
-        gram(&a, &a, n, p, &add, &mut z);
+        let ones = vec![1.0; n];
+        gram(&a, &ones, n, p, &add, &mut z, &mut vec![ZERO; n]);
         let zs = z.clone();
         let mut inv = vec![ZERO; p];
         assert_eq!(cholesky(&mut z, p, &mut inv), 0);

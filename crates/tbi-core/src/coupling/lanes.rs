@@ -26,8 +26,9 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use super::lane_kernels::{self as lk, Lanes, LANES, ZERO};
+use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
-use super::rail_table::{bounce_row, wheelset_rows, RailTable};
+use super::rail_table::{bounce_row_lane, wheelset_rows_lane, RailTable};
 use super::stepper::{contact_dofs, wheelset_irregularity, wheelsets_on, RunGeometry, VbiStepper};
 use super::vbi_train::VbiTrain;
 use crate::error::{Error, Result};
@@ -70,10 +71,10 @@ pub struct LaneStepper<'a> {
     eta: Vec<Lanes>,
     /// Contact rows of the batch (the largest count over the lanes).
     p: usize,
-    /// Φ_a rows as columns (n_m × p per lane, zero rows past the lane's own count), and the
-    /// same scaled by D_b⁻¹.
+    /// Φ_a rows as columns (n_m × p per lane, zero rows past the lane's own count).
     phi: Vec<Lanes>,
-    phi_scaled: Vec<Lanes>,
+    /// The x_w DOFs that are contact rows of any lane (the rows the contact loads need).
+    union_dofs: Vec<usize>,
     /// E_aa⁻¹ of each lane padded with an identity block to p × p; the Woodbury matrix and
     /// its factor.
     e_pad: Vec<Lanes>,
@@ -83,8 +84,6 @@ pub struct LaneStepper<'a> {
     e_cache: HashMap<(usize, usize), Arc<Vec<f64>>>,
     /// [Φ_a ξ; Φ_a ξ̇; Φ_a ξ̈] (3 p), for the wheel forces.
     phi_state: Vec<Lanes>,
-    row: Vec<f64>,
-    row_scaled: Vec<f64>,
     uw_v: Vec<Lanes>,
     u_b: Vec<Lanes>,
     w_b: Vec<Lanes>,
@@ -176,15 +175,13 @@ impl<'a> LaneStepper<'a> {
             eta: zeros(3 * n_w),
             p: 0,
             phi: zeros(p_cap * n_m),
-            phi_scaled: zeros(p_cap * n_m),
+            union_dofs: Vec::with_capacity(LANES * p_cap),
             e_pad: Vec::new(),
             pad_stale: true,
             zm: Vec::new(),
             inv_diag: zeros(p_cap),
             e_cache: HashMap::new(),
             phi_state: zeros(3 * p_cap),
-            row: vec![0.0; 2 * n_m],
-            row_scaled: vec![0.0; 2 * n_m],
             uw_v: zeros(2 * n_v),
             u_b: zeros(n_m),
             w_b: zeros(n_m),
@@ -290,44 +287,23 @@ impl<'a> LaneStepper<'a> {
             self.pad_stale = true;
         }
         let inv_lv = 0.5 / lane.geo.half_gauge;
-        let d_b_inv = &self.ops.d_b_inv;
         for (i, k) in (first..last).enumerate() {
             let x = front - self.distances[k];
             let [cr, cl] = &mut lane.cursors[k];
-            let rows = if self.single_rail {
+            if self.single_rail {
                 let at = self.right.locate(x, cr);
-                bounce_row(
-                    &self.right,
-                    at,
-                    d_b_inv,
-                    &mut self.row,
-                    &mut self.row_scaled,
-                );
-                i..i + 1
+                bounce_row_lane(&self.right, at, &mut self.phi[i * n_m..(i + 1) * n_m], l);
             } else {
                 let (at_r, at_l) = (self.right.locate(x, cr), self.left.locate(x, cl));
-                wheelset_rows(
+                wheelset_rows_lane(
                     &self.right,
                     at_r,
                     &self.left,
                     at_l,
                     inv_lv,
-                    d_b_inv,
-                    &mut self.row,
-                    &mut self.row_scaled,
+                    &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m],
+                    l,
                 );
-                2 * i..2 * i + 2
-            };
-            for (k_row, r) in rows.enumerate() {
-                let src = k_row * n_m..(k_row + 1) * n_m;
-                for (j, (v, vs)) in self.row[src.clone()]
-                    .iter()
-                    .zip(&self.row_scaled[src])
-                    .enumerate()
-                {
-                    self.phi[r * n_m + j][l] = *v;
-                    self.phi_scaled[r * n_m + j][l] = *vs;
-                }
             }
         }
         if lane.irregular {
@@ -348,15 +324,18 @@ impl<'a> LaneStepper<'a> {
     fn pad_rows(&mut self) {
         let n_m = self.ops.n_m;
         let p = self.lanes.iter().map(|l| l.dofs.len()).max().unwrap_or(0);
+        self.union_dofs.clear();
+        for lane in &self.lanes {
+            self.union_dofs.extend_from_slice(&lane.dofs);
+        }
+        self.union_dofs.sort_unstable();
+        self.union_dofs.dedup();
         if p != self.p {
             self.p = p;
             self.pad_stale = true;
         }
         for (l, lane) in self.lanes.iter().enumerate() {
             for v in &mut self.phi[lane.dofs.len() * n_m..p * n_m] {
-                v[l] = 0.0;
-            }
-            for v in &mut self.phi_scaled[lane.dofs.len() * n_m..p * n_m] {
                 v[l] = 0.0;
             }
         }
@@ -422,16 +401,11 @@ impl<'a> LaneStepper<'a> {
             let (v, a) = rest.split_at(n_v);
             let (u, w) = self.uw_v.split_at_mut(n_v);
             for i in 0..n_v {
-                for l in 0..LANES {
-                    (u[i][l], w[i][l]) = nk.history(x[i][l], v[i][l], a[i][l]);
-                }
+                (u[i], w[i]) = history(&nk, x[i], v[i], a[i]);
             }
         }
         for j in 0..n_m {
-            for l in 0..LANES {
-                (self.u_b[j][l], self.w_b[j][l]) =
-                    nk.history(self.xi[j][l], self.vi[j][l], self.ai[j][l]);
-            }
+            (self.u_b[j], self.w_b[j]) = history(&nk, self.xi[j], self.vi[j], self.ai[j]);
         }
         lk::project(&self.phi, n_m, p, &self.u_b, &mut self.phi_u);
         lk::project(&self.phi, n_m, p, &self.w_b, &mut self.phi_w);
@@ -455,20 +429,23 @@ impl<'a> LaneStepper<'a> {
             );
         }
         ops.history_v.mul_add_lanes(1.0, &self.uw_v, &mut self.r_v);
-        ops.damping_vw_t
-            .mul_add_transposed_lanes(1.0, &self.scatter[n_w..], &mut self.r_v);
+        for &d in &self.union_dofs {
+            ops.damping_vw_t
+                .scatter_row_lanes(d, 1.0, self.scatter[n_w + d], &mut self.r_v);
+        }
         ops.s_vv.solve_lanes(&self.r_v, &mut self.z, &mut self.work);
 
-        // b = P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ z over all x_w, then each lane's rows.
+        // b = P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ z on the rows of any lane, then each
+        // lane's own rows.
         let w_v = &self.uw_v[n_v..];
-        for d in 0..n_w {
+        for &d in &self.union_dofs {
             let mut b = lk::splat(ops.gravity_w[d]);
             if irregular {
-                lk::scale_acc(&mut b, -1.0, &ops.wheelset.row_dot_lanes(d, &self.eta));
+                b = lk::sadd(b, -1.0, ops.wheelset.row_dot_lanes(d, &self.eta));
             }
-            lk::scale_acc(&mut b, 1.0, &ops.history_w.row_dot_lanes(d, &self.scatter));
-            lk::scale_acc(&mut b, 1.0, &ops.damping_vw_t.row_dot_lanes(d, w_v));
-            lk::scale_acc(&mut b, -1.0, &ops.coupling_t.row_dot_lanes(d, &self.z));
+            b = lk::sadd(b, 1.0, ops.history_w.row_dot_lanes(d, &self.scatter));
+            b = lk::sadd(b, 1.0, ops.damping_vw_t.row_dot_lanes(d, w_v));
+            b = lk::sadd(b, -1.0, ops.coupling_t.row_dot_lanes(d, &self.z));
             self.b_full[d] = b;
         }
         self.b[..p].fill(ZERO);
@@ -483,24 +460,23 @@ impl<'a> LaneStepper<'a> {
         // r = u_b + C_b w_b + Φ_aᵀ b; g = D_b⁻¹ r (kept in xi_new).
         for j in 0..n_m {
             let mut r = self.u_b[j];
-            lk::scale_acc(&mut r, ops.c_b[j], &self.w_b[j]);
+            r = lk::sadd(r, ops.c_b[j], self.w_b[j]);
             self.r_b[j] = r;
         }
         lk::combine(&self.phi, n_m, p, 1.0, &self.b, &mut self.r_b);
         for j in 0..n_m {
-            for l in 0..LANES {
-                self.xi_new[j][l] = self.r_b[j][l] * ops.d_b_inv[j];
-            }
+            self.xi_new[j] = lk::sadd(ZERO, ops.d_b_inv[j], self.r_b[j]);
         }
         if p > 0 {
             // Z = E_aa⁻¹ + Φ_a D_b⁻¹ Φ_aᵀ, λ = Z⁻¹ Φ_a g, ξ = g − D_b⁻¹ Φ_aᵀ λ, Φ_a ξ = E_aa⁻¹ λ.
             lk::gram(
                 &self.phi,
-                &self.phi_scaled,
+                &ops.d_b_inv,
                 n_m,
                 p,
                 &self.e_pad,
                 &mut self.zm,
+                &mut self.r_b,
             );
             lk::project(&self.phi, n_m, p, &self.xi_new, &mut self.lambda);
             let failed = lk::cholesky(&mut self.zm, p, &mut self.inv_diag);
@@ -519,24 +495,20 @@ impl<'a> LaneStepper<'a> {
                 }
             }
             lk::cholesky_solve(&self.zm, &self.inv_diag, p, &mut self.lambda);
-            lk::combine(
-                &self.phi_scaled,
-                n_m,
-                p,
-                -1.0,
-                &self.lambda,
-                &mut self.xi_new,
-            );
+            // ξ = g − D_b⁻¹ (Φ_aᵀ λ), Φ_aᵀ λ formed in r_b (free after g).
+            self.r_b.fill(ZERO);
+            lk::combine(&self.phi, n_m, p, 1.0, &self.lambda, &mut self.r_b);
+            for j in 0..n_m {
+                self.xi_new[j] = lk::sadd(self.xi_new[j], -ops.d_b_inv[j], self.r_b[j]);
+            }
             lk::project(&self.e_pad, p, p, &self.lambda, &mut self.s);
             let (x, rest) = self.phi_state[..3 * p].split_at_mut(p);
             let (v, a) = rest.split_at_mut(p);
             for r in 0..p {
-                for l in 0..LANES {
-                    let s = self.s[r][l];
-                    x[r][l] = s;
-                    v[r][l] = nk.a1 * s - self.phi_w[r][l];
-                    a[r][l] = nk.a0 * s - self.phi_u[r][l];
-                }
+                let (s, pw, pu) = (self.s[r], self.phi_w[r], self.phi_u[r]);
+                x[r] = s;
+                v[r] = lk::sadd(lk::sadd(ZERO, -1.0, pw), nk.a1, s);
+                a[r] = lk::sadd(lk::sadd(ZERO, -1.0, pu), nk.a0, s);
             }
         }
 
@@ -547,8 +519,10 @@ impl<'a> LaneStepper<'a> {
             }
         }
         // r_v still holds R_v (the first solve only read it).
-        ops.coupling_t
-            .mul_add_transposed_lanes(-1.0, &self.scatter[..n_w], &mut self.r_v);
+        for &d in &self.union_dofs {
+            ops.coupling_t
+                .scatter_row_lanes(d, -1.0, self.scatter[d], &mut self.r_v);
+        }
         ops.s_vv
             .solve_lanes(&self.r_v, &mut self.xv_new, &mut self.work);
         for (l, lane) in self.lanes.iter().enumerate() {
@@ -561,22 +535,13 @@ impl<'a> LaneStepper<'a> {
             let (x, rest) = self.veh.split_at_mut(n_v);
             let (v, a) = rest.split_at_mut(n_v);
             for i in 0..n_v {
-                for l in 0..LANES {
-                    let (vn, an) = nk.update(self.xv_new[i][l], x[i][l], v[i][l], a[i][l]);
-                    (x[i][l], v[i][l], a[i][l]) = (self.xv_new[i][l], vn, an);
-                }
+                let (vn, an) = update(&nk, self.xv_new[i], x[i], v[i], a[i]);
+                (x[i], v[i], a[i]) = (self.xv_new[i], vn, an);
             }
         }
         for j in 0..n_m {
-            for l in 0..LANES {
-                let (v, a) = nk.update(
-                    self.xi_new[j][l],
-                    self.xi[j][l],
-                    self.vi[j][l],
-                    self.ai[j][l],
-                );
-                (self.xi[j][l], self.vi[j][l], self.ai[j][l]) = (self.xi_new[j][l], v, a);
-            }
+            let (v, a) = update(&nk, self.xi_new[j], self.xi[j], self.vi[j], self.ai[j]);
+            (self.xi[j], self.vi[j], self.ai[j]) = (self.xi_new[j], v, a);
         }
         self.step = n1;
         self.check_finite();
@@ -652,6 +617,26 @@ impl<'a> LaneStepper<'a> {
             }
         }
     }
+}
+
+/// [`NewmarkConstants::history`] per lane.
+#[inline(always)]
+fn history(nk: &NewmarkConstants, y: Lanes, v: Lanes, a: Lanes) -> (Lanes, Lanes) {
+    let (mut u, mut w) = (ZERO, ZERO);
+    for l in 0..LANES {
+        (u[l], w[l]) = nk.history(y[l], v[l], a[l]);
+    }
+    (u, w)
+}
+
+/// [`NewmarkConstants::update`] per lane.
+#[inline(always)]
+fn update(nk: &NewmarkConstants, y_new: Lanes, y: Lanes, v: Lanes, a: Lanes) -> (Lanes, Lanes) {
+    let (mut vn, mut an) = (ZERO, ZERO);
+    for l in 0..LANES {
+        (vn[l], an[l]) = nk.update(y_new[l], y[l], v[l], a[l]);
+    }
+    (vn, an)
 }
 
 /// Writes `values` into lane `l` of `lanes`.

@@ -10,6 +10,7 @@
 //! ([`RailLine::shape_at`], [`RailLine::slope_at`] at the nodes return them exactly), so the
 //! shapes equal `RailLine::shape_at` (tested).
 
+use super::lane_kernels::Lanes;
 use crate::modal::RailLine;
 
 /// Nodal values and slopes of one rail line, `[node][value | slope][mode]`.
@@ -146,9 +147,121 @@ pub fn bounce_row(
     }
 }
 
+/// Four consecutive entries of a slice, as one vector.
+#[inline(always)]
+fn quad(v: &[f64], j: usize) -> [f64; 4] {
+    v[j..j + 4].try_into().expect("four entries")
+}
+
+/// Hermite combination Σ_k w_k b_k[j..j + 4].
+#[inline(always)]
+fn hermite4(w: &[f64; 4], b: &[&[f64]; 4], j: usize) -> [f64; 4] {
+    let (b0, b1, b2, b3) = (quad(b[0], j), quad(b[1], j), quad(b[2], j), quad(b[3], j));
+    std::array::from_fn(|k| w[0] * b0[k] + w[1] * b1[k] + w[2] * b2[k] + w[3] * b3[k])
+}
+
+/// The two Φ rows of a wheelset, as [`wheelset_rows`] (same arithmetic, no scaled copy),
+/// written into lane `lane` of `rows`: z row at `rows[..n_m]`, θx row at `rows[n_m..2 n_m]`.
+/// Four modes at a time through local vectors, so that the arithmetic vectorises although
+/// the stores are strided.
+#[inline(always)]
+pub fn wheelset_rows_lane(
+    right: &RailTable,
+    right_at: Option<RailPoint>,
+    left: &RailTable,
+    left_at: Option<RailPoint>,
+    inv_lv: f64,
+    rows: &mut [Lanes],
+    lane: usize,
+) {
+    let nm = right.n_modes;
+    let zero = [0.0; 4];
+    let (wr, sr) = right_at.map_or((zero, 0), |p| (p.w, p.segment));
+    let (wl, sl) = left_at.map_or((zero, 0), |p| (p.w, p.segment));
+    let (br, bl) = (right.basis(sr), left.basis(sl));
+    let (z, t) = rows[..2 * nm].split_at_mut(nm);
+    let mut j = 0;
+    while j + 4 <= nm {
+        let (r, l) = (hermite4(&wr, &br, j), hermite4(&wl, &bl, j));
+        for k in 0..4 {
+            z[j + k][lane] = 0.5 * (r[k] + l[k]);
+            t[j + k][lane] = (l[k] - r[k]) * inv_lv;
+        }
+        j += 4;
+    }
+    for j in j..nm {
+        let r = wr[0] * br[0][j] + wr[1] * br[1][j] + wr[2] * br[2][j] + wr[3] * br[3][j];
+        let l = wl[0] * bl[0][j] + wl[1] * bl[1][j] + wl[2] * bl[2][j] + wl[3] * bl[3][j];
+        z[j][lane] = 0.5 * (r + l);
+        t[j][lane] = (l - r) * inv_lv;
+    }
+}
+
+/// The z row of Φ on a track whose two rails are one rail line, as [`bounce_row`] (no
+/// scaled copy), written into lane `lane` of `row` (n_m).
+#[inline(always)]
+pub fn bounce_row_lane(rail: &RailTable, at: Option<RailPoint>, row: &mut [Lanes], lane: usize) {
+    let nm = rail.n_modes;
+    let row = &mut row[..nm];
+    let Some(p) = at else {
+        for v in row.iter_mut() {
+            v[lane] = 0.0;
+        }
+        return;
+    };
+    let b = rail.basis(p.segment);
+    let mut j = 0;
+    while j + 4 <= nm {
+        let v = hermite4(&p.w, &b, j);
+        for k in 0..4 {
+            row[j + k][lane] = v[k];
+        }
+        j += 4;
+    }
+    for j in j..nm {
+        row[j][lane] = p.w[0] * b[0][j] + p.w[1] * b[1][j] + p.w[2] * b[2][j] + p.w[3] * b[3][j];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The lane writers give the same rows as the single-run functions.
+    #[test]
+    fn lane_rows_equal_the_single_run_rows() {
+        use super::super::lane_kernels::ZERO;
+        let x = vec![0.0, 0.4, 1.1, 1.5, 2.5, 3.0];
+        let nm = 6;
+        let shape = |x: f64, j: usize| ((j + 1) as f64 * x).sin() + 0.1 * j as f64;
+        let values: Vec<f64> = x
+            .iter()
+            .flat_map(|&x| (0..nm).map(move |j| shape(x, j)))
+            .collect();
+        let right = RailLine::new("r", x.clone(), values.clone(), None, nm).unwrap();
+        let left_values: Vec<f64> = values.iter().map(|v| 0.7 * v - 0.05).collect();
+        let left = RailLine::new("l", x, left_values, None, nm).unwrap();
+        let (tr, tl) = (RailTable::new(&right), RailTable::new(&left));
+        let d_inv = vec![1.0; nm];
+        for (lane, pos) in [(0, 0.2), (3, 1.3), (1, 2.9), (2, 5.0)] {
+            let (mut cr, mut cl) = (0, 0);
+            let (at_r, at_l) = (tr.locate(pos, &mut cr), tl.locate(pos, &mut cl));
+            let (mut rows, mut scaled) = (vec![0.0; 2 * nm], vec![0.0; 2 * nm]);
+            wheelset_rows(&tr, at_r, &tl, at_l, 0.7, &d_inv, &mut rows, &mut scaled);
+            let mut lanes = vec![ZERO; 2 * nm];
+            wheelset_rows_lane(&tr, at_r, &tl, at_l, 0.7, &mut lanes, lane);
+            let mut bounce = vec![0.0; nm];
+            bounce_row(&tr, at_r, &d_inv, &mut bounce, &mut scaled);
+            let mut bounce_lanes = vec![ZERO; nm];
+            bounce_row_lane(&tr, at_r, &mut bounce_lanes, lane);
+            for j in 0..2 * nm {
+                assert_eq!(lanes[j][lane], rows[j], "x = {pos}, row entry {j}");
+            }
+            for j in 0..nm {
+                assert_eq!(bounce_lanes[j][lane], bounce[j]);
+            }
+        }
+    }
 
     #[test]
     fn equals_the_rail_line_interpolation_forwards_backwards_and_at_nodes() {

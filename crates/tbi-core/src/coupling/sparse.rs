@@ -6,7 +6,7 @@
 
 use nalgebra::DMatrix;
 
-use super::lane_kernels::{scale_acc, Lanes, ZERO};
+use super::lane_kernels::{sadd, Lanes, ZERO};
 
 /// A constant sparse matrix in compressed sparse row (CSR) form.
 #[derive(Debug, Clone, PartialEq)]
@@ -195,7 +195,7 @@ impl SparseRows {
         let mut acc = ZERO;
         for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
             // SAFETY: every stored column index is < n_cols <= x.len() (checked by callers).
-            scale_acc(&mut acc, v, unsafe { x.get_unchecked(j) });
+            acc = sadd(acc, v, unsafe { *x.get_unchecked(j) });
         }
         acc
     }
@@ -211,7 +211,7 @@ impl SparseRows {
             "vector shorter than the matrix has columns"
         );
         for (i, yi) in y[..self.n_rows].iter_mut().enumerate() {
-            scale_acc(yi, s, &self.row_dot_lanes_unchecked(i, x));
+            *yi = sadd(*yi, s, self.row_dot_lanes_unchecked(i, x));
         }
     }
 
@@ -238,6 +238,25 @@ impl SparseRows {
         }
     }
 
+    /// `y[j] += s · A[i, j] ⊙ x` for every stored entry of row `i` (a scaled row scattered into
+    /// y, per lane).
+    ///
+    /// # Panics
+    /// If `y` is shorter than the number of columns.
+    #[inline(always)]
+    pub fn scatter_row_lanes(&self, i: usize, s: f64, x: Lanes, y: &mut [Lanes]) {
+        assert!(
+            y.len() >= self.n_cols,
+            "vector shorter than the matrix has columns"
+        );
+        let (a, b) = (self.row_start[i], self.row_start[i + 1]);
+        for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
+            // SAFETY: j < n_cols <= y.len() (checked above).
+            let yj = unsafe { y.get_unchecked_mut(j) };
+            *yj = sadd(*yj, s * v, x);
+        }
+    }
+
     /// `y += s · Aᵀ x` per lane.
     ///
     /// # Panics
@@ -252,7 +271,8 @@ impl SparseRows {
             let (a, b) = (self.row_start[i], self.row_start[i + 1]);
             for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
                 // SAFETY: j < n_cols <= y.len() (checked above).
-                scale_acc(unsafe { y.get_unchecked_mut(j) }, s * v, xi);
+                let yj = unsafe { y.get_unchecked_mut(j) };
+                *yj = sadd(*yj, s * v, *xi);
             }
         }
     }

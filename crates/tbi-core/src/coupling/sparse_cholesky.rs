@@ -12,7 +12,7 @@
 
 use nalgebra::DMatrix;
 
-use super::lane_kernels::{scale_acc, Lanes};
+use super::lane_kernels::{sadd, Lanes};
 
 /// `P S Pᵀ = L Lᵀ` with L stored by rows (strictly lower part) and its diagonal.
 #[derive(Debug, Clone)]
@@ -110,7 +110,7 @@ impl SparseCholesky {
             let mut acc = b[self.order[i]];
             for (&j, &v) in self.cols[a..e].iter().zip(&self.values[a..e]) {
                 // SAFETY: stored columns of row i are j < i < n = y.len().
-                scale_acc(&mut acc, -v, unsafe { y.get_unchecked(j) });
+                acc = sadd(acc, -v, unsafe { *y.get_unchecked(j) });
             }
             let d = self.inv_diag[i];
             for l in acc.iter_mut() {
@@ -128,7 +128,8 @@ impl SparseCholesky {
             let (a, e) = (self.row_start[i], self.row_start[i + 1]);
             for (&j, &v) in self.cols[a..e].iter().zip(&self.values[a..e]) {
                 // SAFETY: as above, j < i < n.
-                scale_acc(unsafe { y.get_unchecked_mut(j) }, -v, &xi);
+                let yj = unsafe { y.get_unchecked_mut(j) };
+                *yj = sadd(*yj, -v, xi);
             }
         }
         for i in 0..n {
