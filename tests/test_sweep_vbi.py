@@ -26,6 +26,12 @@ def setup():
 
 
 def test_vbi_records_equal_single_passages(setup):
+    """The sweep steps the runs of a train four at a time in SIMD lanes (tbi-core
+    coupling::lanes), which orders the same sums differently from a single passage: the deck
+    peaks agree to 1e-9 relative, the vehicle peaks to 2e-6 (round-off of x_v, which carries
+    the static deflection, times a0 = 4/dt² in Newmark's acceleration; two single runs whose
+    speeds differ by 4e-16 relative differ by 3e-7 in the car-body peaks, tbi-core
+    sweep::vbi tests)."""
     bridge, points, track, train, profiles = setup
     runs = [(0, 250.0 / 3.6, 0), (0, 250.0 / 3.6, 1), (0, 324.0 / 3.6, 1)]
     got = {}
@@ -40,12 +46,12 @@ def test_vbi_records_equal_single_passages(setup):
                                record_modal=False, record_vehicle=False, irregularity=profiles[real])
         acc, disp, n_steps, t_exit, body, unloading = got[i]
         assert n_steps == r["n_steps"]
-        assert np.array_equal(acc, np.abs(r["acceleration"]).max(axis=0))
-        assert np.array_equal(disp, np.abs(r["displacement"]).max(axis=0))
-        assert np.array_equal(body, np.abs(r["car_body_acceleration"]).max(axis=0))
+        np.testing.assert_allclose(acc, np.abs(r["acceleration"]).max(axis=0), rtol=1e-9, atol=0)
+        np.testing.assert_allclose(disp, np.abs(r["displacement"]).max(axis=0), rtol=1e-9, atol=0)
+        np.testing.assert_allclose(body, np.abs(r["car_body_acceleration"]).max(axis=0), rtol=2e-6, atol=0)
         p0 = np.asarray(r["static_wheel_loads"]).ravel()
         forces = np.asarray(r["wheel_forces"]).reshape(r["n_steps"], -1)
-        assert np.array_equal(unloading, ((p0 - forces) / p0).max(axis=0))
+        np.testing.assert_allclose(unloading, ((p0 - forces) / p0).max(axis=0), rtol=2e-6, atol=0)
     # The realisations differ: irregularities change the vehicle response.
     assert not np.array_equal(got[0][4], got[1][4])
 

@@ -108,9 +108,10 @@ def vbi_sweep(tmp_path_factory):
 
 def test_vbi_records_equal_single_simulate_passages(vbi_sweep):
     """Each stored record equals the peaks of tbi.simulate(model="vbi", irregularity=
-    Irregularity("german-low", seed=11 + r)) for that train and speed: displacements and vehicle
-    peaks bit for bit, the low-passed deck accelerations to 1e-12 relative (the same filter,
-    applied to the modal accelerations in the core instead of in numpy: rounding only)."""
+    Irregularity("german-low", seed=11 + r)) for that train and speed, to round-off: the sweep
+    steps four runs at a time in SIMD lanes, which orders the same sums differently (deck peaks
+    to 1e-9 relative, vehicle peaks to 2e-6: tests/test_sweep_vbi.py says why), and low-passes
+    the modal accelerations in the core instead of in numpy."""
     bridge = tbi.Bridge.from_file(SS25, damping=0.01)
     out = vbi_sweep.out
     checked = 0
@@ -124,11 +125,13 @@ def test_vbi_records_equal_single_simulate_passages(vbi_sweep):
                              lowpass_hz="en1990", record_vehicle=False,
                              irregularity=Irregularity("german-low", seed=11 + rec["realisation"]))
         acc = r.max_abs_acceleration()
-        np.testing.assert_allclose(rec["max_acceleration_m_s2"], acc, rtol=0, atol=1e-12 * acc.max())
-        assert rec["max_displacement_m"] == r.max_abs_displacement().tolist()
+        np.testing.assert_allclose(rec["max_acceleration_m_s2"], acc, rtol=1e-9, atol=0)
+        np.testing.assert_allclose(rec["max_displacement_m"], r.max_abs_displacement(), rtol=1e-9, atol=0)
         assert rec["n_steps"] == r.t.size
-        assert rec["max_car_body_acceleration_m_s2"] == np.abs(r.vehicle.car_body_acceleration).max(axis=0).tolist()
-        assert rec["max_wheel_unloading"] == r.vehicle.unloading_ratio().max(axis=0).ravel().tolist()
+        np.testing.assert_allclose(rec["max_car_body_acceleration_m_s2"],
+                                   np.abs(r.vehicle.car_body_acceleration).max(axis=0), rtol=2e-6, atol=0)
+        np.testing.assert_allclose(rec["max_wheel_unloading"], r.vehicle.unloading_ratio().max(axis=0).ravel(),
+                                   rtol=2e-6, atol=0)
         checked += 1
     assert checked == 12
     # The realisations differ (so the statistics below are not trivially equal).
@@ -274,8 +277,10 @@ def test_measured_profile_sweep_equals_simulate(tmp_path):
         warnings.simplefilter("ignore")
         r = tbi.simulate(bridge, tbi.trains.hslm_a(1, model="vbi"), speed_kmh=288.0, outputs=POINTS, model="vbi",
                          lowpass_hz="en1990", irregularity=Irregularity.from_file(profile))
-    assert rec["max_displacement_m"] == r.max_abs_displacement().tolist()
-    assert rec["max_car_body_acceleration_m_s2"] == np.abs(r.vehicle.car_body_acceleration).max(axis=0).tolist()
+    # Round-off bounds of the lane-batched sweep (tests/test_sweep_vbi.py).
+    np.testing.assert_allclose(rec["max_displacement_m"], r.max_abs_displacement(), rtol=1e-9, atol=0)
+    np.testing.assert_allclose(rec["max_car_body_acceleration_m_s2"],
+                               np.abs(r.vehicle.car_body_acceleration).max(axis=0), rtol=2e-6, atol=0)
     short = tmp_path / "short"
     short.mkdir()
     (short / "rails.csv").write_text("x_m,z_left_m,z_right_m\n0.0,0.0,0.0\n30.0,0.0,0.0\n")
@@ -288,8 +293,9 @@ def test_unloading_of_an_asymmetric_vehicle_uses_the_wheelset_mean():
     """ΔP/P̄ with P̄ the wheelset's mean static wheel load (seed 001 §4.2.2), as tbi.simulate:
     a sprung mass with a roll moment on its wheelset loads the right wheel more than the left
     (static 110.0 / 105.8 kN), where the kernel's per-wheel P̄ would read differently
-    (0.069 / 0.097 instead of 0.051 / 0.115). Tolerance 1e-12: 1 − (P̄₀/P̄)(1 − r₀) rounds
-    differently from (P̄ − P)/P̄."""
+    (0.069 / 0.097 instead of 0.051 / 0.115). Tolerance 2e-6 relative: the round-off bound of
+    the lane-batched sweep on vehicle peaks (tests/test_sweep_vbi.py), far below the 1e-2 that
+    tells the two definitions apart."""
     from analytic import ss_beam_modes
 
     from tbi.sweep import VbiJob, VbiTrainSpec
@@ -313,6 +319,6 @@ def test_unloading_of_an_asymmetric_vehicle_uses_the_wheelset_mean():
     static = r.vehicle.static_wheel_loads.ravel()
     assert static[0] - static[1] > 4e3  # really asymmetric
     expected = r.vehicle.unloading_ratio().max(axis=0)
-    np.testing.assert_allclose(got[0][5], expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got[0][5], expected, rtol=2e-6, atol=0)
     assert np.abs(got[0][5] - ((static - r.vehicle.contact_forces()) / static).max(axis=0)).max() > 1e-2
-    assert np.array_equal(got[0][4], np.abs(r.vehicle.car_body_acceleration).max(axis=0))
+    np.testing.assert_allclose(got[0][4], np.abs(r.vehicle.car_body_acceleration).max(axis=0), rtol=2e-6, atol=0)
