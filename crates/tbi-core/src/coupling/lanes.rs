@@ -28,7 +28,7 @@ use std::sync::Arc;
 use super::lane_kernels::{self as lk, Lanes, LANES, ZERO};
 use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
-use super::rail_table::{bounce_row_lane, wheelset_rows_lane, RailTable};
+use super::rail_table::{bounce_row_lane, wheelset_rows_lane, RailPairTable, RailTable};
 use super::stepper::{contact_dofs, wheelset_irregularity, wheelsets_on, RunGeometry, VbiStepper};
 use super::vbi_train::VbiTrain;
 use crate::error::{Error, Result};
@@ -61,6 +61,8 @@ pub struct LaneStepper<'a> {
     wheelset_dofs: Vec<[usize; 2]>,
     right: RailTable,
     left: RailTable,
+    /// The half-sum and difference of the two rails when they share their nodes.
+    pair: Option<RailPairTable>,
     lanes: Vec<Lane<'a>>,
     step: usize,
     /// [x_v; ẋ_v; ẍ_v] (3 n_v), ξ, ξ̇, ξ̈ (n_m), [T η; T η̇; T η̈] (3 n_w).
@@ -166,6 +168,7 @@ impl<'a> LaneStepper<'a> {
             wheelset_dofs,
             right: RailTable::new(geo0.right),
             left: RailTable::new(geo0.left),
+            pair: RailPairTable::new(&RailTable::new(geo0.right), &RailTable::new(geo0.left)),
             lanes,
             step: 0,
             veh: zeros(3 * n_v),
@@ -293,6 +296,9 @@ impl<'a> LaneStepper<'a> {
             if self.single_rail {
                 let at = self.right.locate(x, cr);
                 bounce_row_lane(&self.right, at, &mut self.phi[i * n_m..(i + 1) * n_m], l);
+            } else if let Some(pair) = &self.pair {
+                let at = self.right.locate(x, cr);
+                pair.rows_lane(at, inv_lv, &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m], l);
             } else {
                 let (at_r, at_l) = (self.right.locate(x, cr), self.left.locate(x, cl));
                 wheelset_rows_lane(

@@ -157,7 +157,12 @@ fn quad(v: &[f64], j: usize) -> [f64; 4] {
 #[inline(always)]
 fn hermite4(w: &[f64; 4], b: &[&[f64]; 4], j: usize) -> [f64; 4] {
     let (b0, b1, b2, b3) = (quad(b[0], j), quad(b[1], j), quad(b[2], j), quad(b[3], j));
-    std::array::from_fn(|k| w[0] * b0[k] + w[1] * b1[k] + w[2] * b2[k] + w[3] * b3[k])
+    let (w0, w1, w2, w3) = (w[0], w[1], w[2], w[3]);
+    let mut out = [0.0; 4];
+    for k in 0..4 {
+        out[k] = w0 * b0[k] + w1 * b1[k] + w2 * b2[k] + w3 * b3[k];
+    }
+    out
 }
 
 /// The two Φ rows of a wheelset, as [`wheelset_rows`] (same arithmetic, no scaled copy),
@@ -223,6 +228,86 @@ pub fn bounce_row_lane(rail: &RailTable, at: Option<RailPoint>, row: &mut [Lanes
     }
 }
 
+/// The two rails of a track whose rail lines have the same nodes (rails output at the same
+/// stations, the usual case): the half-sum ½(ψ_r + ψ_l) and the difference ψ_l − ψ_r of their
+/// nodal values and slopes. A wheelset's z and θx rows (seed 002 Eq. 6 on Eq. 7) are then one
+/// Hermite combination each at the common weights, instead of one per rail and two sums.
+#[derive(Debug, Clone)]
+pub struct RailPairTable {
+    half_sum: RailTable,
+    diff: RailTable,
+}
+
+impl RailPairTable {
+    /// `None` unless both tables have exactly the same nodes.
+    pub fn new(right: &RailTable, left: &RailTable) -> Option<Self> {
+        if right.x != left.x || right.n_modes != left.n_modes {
+            return None;
+        }
+        let combine = |f: fn(f64, f64) -> f64| RailTable {
+            x: right.x.clone(),
+            data: right.data.iter().zip(&left.data).map(|(&r, &l)| f(r, l)).collect(),
+            n_modes: right.n_modes,
+        };
+        Some(RailPairTable {
+            half_sum: combine(|r, l| 0.5 * (r + l)),
+            diff: combine(|r, l| l - r),
+        })
+    }
+
+    /// The z row Σ w ½(ψ_r + ψ_l) and θx row (Σ w (ψ_l − ψ_r)) / l_v at `at` (a point located on
+    /// either rail: the nodes are the same), and both scaled by `d_inv`.
+    #[inline(always)]
+    pub fn rows(
+        &self,
+        at: Option<RailPoint>,
+        inv_lv: f64,
+        d_inv: &[f64],
+        rows: &mut [f64],
+        scaled: &mut [f64],
+    ) {
+        let nm = self.half_sum.n_modes;
+        let (z, t) = rows[..2 * nm].split_at_mut(nm);
+        let (zs, ts) = scaled[..2 * nm].split_at_mut(nm);
+        self.half_sum.shape(at, z);
+        self.diff.shape(at, t);
+        for j in 0..nm {
+            t[j] *= inv_lv;
+            zs[j] = z[j] * d_inv[j];
+            ts[j] = t[j] * d_inv[j];
+        }
+    }
+
+    /// [`RailPairTable::rows`] without the scaled copy, written into lane `lane` of `rows`.
+    #[inline(always)]
+    pub fn rows_lane(&self, at: Option<RailPoint>, inv_lv: f64, rows: &mut [Lanes], lane: usize) {
+        let nm = self.half_sum.n_modes;
+        let (z, t) = rows[..2 * nm].split_at_mut(nm);
+        let Some(p) = at else {
+            for v in z.iter_mut().chain(t.iter_mut()) {
+                v[lane] = 0.0;
+            }
+            return;
+        };
+        let (bs, bd) = (self.half_sum.basis(p.segment), self.diff.basis(p.segment));
+        let mut j = 0;
+        while j + 4 <= nm {
+            let (vz, vt) = (hermite4(&p.w, &bs, j), hermite4(&p.w, &bd, j));
+            for k in 0..4 {
+                z[j + k][lane] = vz[k];
+                t[j + k][lane] = vt[k] * inv_lv;
+            }
+            j += 4;
+        }
+        for j in j..nm {
+            let w = &p.w;
+            z[j][lane] = w[0] * bs[0][j] + w[1] * bs[1][j] + w[2] * bs[2][j] + w[3] * bs[3][j];
+            let d = w[0] * bd[0][j] + w[1] * bd[1][j] + w[2] * bd[2][j] + w[3] * bd[3][j];
+            t[j][lane] = d * inv_lv;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -259,6 +344,16 @@ mod tests {
             }
             for j in 0..nm {
                 assert_eq!(bounce_lanes[j][lane], bounce[j]);
+            }
+            // The same rows from the half-sum and difference tables (rounding apart).
+            let pair = RailPairTable::new(&tr, &tl).expect("same nodes");
+            let (mut prow, mut pscaled) = (vec![0.0; 2 * nm], vec![0.0; 2 * nm]);
+            pair.rows(at_r, 0.7, &d_inv, &mut prow, &mut pscaled);
+            let mut plane = vec![ZERO; 2 * nm];
+            pair.rows_lane(at_r, 0.7, &mut plane, lane);
+            for j in 0..2 * nm {
+                assert!((prow[j] - rows[j]).abs() <= 1e-15, "x = {pos}, pair row entry {j}");
+                assert_eq!(plane[j][lane], prow[j]);
             }
         }
     }

@@ -27,7 +27,7 @@ use nalgebra::{DMatrix, DVector, DVectorViewMut};
 
 use super::kernels;
 use super::operators::CoupledOperators;
-use super::rail_table::{bounce_row, wheelset_rows, RailTable};
+use super::rail_table::{bounce_row, wheelset_rows, RailPairTable, RailTable};
 use super::vbi_train::VbiTrain;
 use crate::error::{Error, Result};
 use crate::irregularity::{IrregularityProfile, ProfileMetadata};
@@ -137,6 +137,8 @@ pub struct VbiStepper<'a> {
     /// Nodal shapes of the right and left rail lines, and the segment of each wheelset on them.
     right: RailTable,
     left: RailTable,
+    /// The half-sum and difference of the two rails when they share their nodes.
+    pair: Option<RailPairTable>,
     cursors: Vec<[usize; 2]>,
     // work vectors
     /// [u_v; w_v] (2 n_v).
@@ -205,6 +207,7 @@ impl<'a> VbiStepper<'a> {
             phi_scaled: zeros(n_m * n_w),
             right: RailTable::new(geo.right),
             left: RailTable::new(geo.left),
+            pair: RailPairTable::new(&RailTable::new(geo.right), &RailTable::new(geo.left)),
             cursors: vec![[0, 0]; map.wheelsets.len()],
             uw_v: zeros(2 * n_v),
             u_b: zeros(n_m),
@@ -342,8 +345,19 @@ impl<'a> VbiStepper<'a> {
                 );
                 continue;
             }
-            let (at_right, at_left) = (self.right.locate(x, cr), self.left.locate(x, cl));
             let span = 2 * i * n_m..2 * (i + 1) * n_m;
+            if let Some(pair) = &self.pair {
+                let at = self.right.locate(x, cr);
+                pair.rows(
+                    at,
+                    inv_lv,
+                    &self.ops.d_b_inv,
+                    &mut self.phi[span.clone()],
+                    &mut self.phi_scaled[span],
+                );
+                continue;
+            }
+            let (at_right, at_left) = (self.right.locate(x, cr), self.left.locate(x, cl));
             wheelset_rows(
                 &self.right,
                 at_right,
