@@ -15,7 +15,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use crate::coupling::lane_kernels::{Lanes, LANES, ZERO};
+use crate::coupling::lane_kernels::{sadd, Lanes, LANES, ZERO};
 use crate::coupling::lanes::{LaneRun, LaneStepper};
 use crate::coupling::passage::plan_run;
 use crate::coupling::{simulate_vbi, CoupledOperators, NewmarkConstants, VbiOptions, VbiTrain};
@@ -230,8 +230,6 @@ struct LanePeaks {
     qdd_all: Vec<f64>,
     displacement: Vec<f64>,
     acceleration: Vec<f64>,
-    car_body: Vec<f64>,
-    unloading: Vec<f64>,
 }
 
 impl<'a> VbiSweep<'a> {
@@ -343,12 +341,12 @@ impl<'a> VbiSweep<'a> {
                 }),
                 displacement: vec![0.0; np],
                 acceleration: vec![0.0; np],
-                car_body: vec![0.0; bodies.len()],
-                unloading: vec![f64::NEG_INFINITY; n_wheels],
             })
             .collect();
         let mut scratch = self.projection.buffer();
         let mut forces: Vec<Lanes> = vec![ZERO; n_wheels];
+        let mut body_max = vec![ZERO; bodies.len()];
+        let mut unloading_max = vec![[f64::NEG_INFINITY; LANES]; n_wheels];
         let n_max = planned.iter().map(|(_, p)| p.n_steps).max().unwrap_or(0);
         for n in 0..n_max {
             if n > 0 {
@@ -360,22 +358,38 @@ impl<'a> VbiSweep<'a> {
             stepper.wheel_forces(&mut forces);
             let (xi, ai) = stepper.modal_state();
             let acc_v = stepper.vehicle_acceleration();
+            let mut live = [false; LANES];
+            for (l, (_, plan)) in planned.iter().enumerate() {
+                live[l] = n < plan.n_steps && stepper.lane_error(l).is_none();
+            }
+            // Car-body and wheel-unloading peaks of all lanes at once.
+            for (m, e) in body_max.iter_mut().zip(&expressions) {
+                let mut a = ZERO;
+                for &(i, c) in e {
+                    a = sadd(a, c, acc_v[i]);
+                }
+                for l in 0..LANES {
+                    let v = a[l].abs();
+                    if live[l] && v > m[l] {
+                        m[l] = v;
+                    }
+                }
+            }
+            for ((m, f), p0) in unloading_max.iter_mut().zip(&forces).zip(&static_loads) {
+                for l in 0..LANES {
+                    let u = (p0 - f[l]) / p0;
+                    m[l] = if live[l] { m[l].max(u) } else { m[l] };
+                }
+            }
             let mut ended = [false; LANES];
             for (l, ((_, plan), pk)) in planned.iter().zip(&mut peaks).enumerate() {
-                if n >= plan.n_steps || stepper.lane_error(l).is_some() {
+                if !live[l] {
                     continue;
                 }
                 pk.q_block.extend(xi.iter().map(|v| v[l]));
                 pk.qdd_block.extend(ai.iter().map(|v| v[l]));
                 if self.lowpass.is_some() {
                     pk.qdd_all.extend(ai.iter().map(|v| v[l]));
-                }
-                for (m, e) in pk.car_body.iter_mut().zip(&expressions) {
-                    let a = e.iter().map(|&(i, c)| c * acc_v[i][l]).sum::<f64>().abs();
-                    *m = if a > *m { a } else { *m };
-                }
-                for ((m, f), p0) in pk.unloading.iter_mut().zip(&forces).zip(&static_loads) {
-                    *m = m.max((p0 - f[l]) / p0);
                 }
                 if pk.q_block.len() == BLOCK_STEPS * nm || n + 1 == plan.n_steps {
                     self.projection
@@ -422,8 +436,8 @@ impl<'a> VbiSweep<'a> {
                 n_steps: plan.n_steps,
                 t_exit: plan.t_exit,
                 vehicle: Some(VehiclePeaks {
-                    max_car_body_acceleration: pk.car_body,
-                    max_wheel_unloading: pk.unloading,
+                    max_car_body_acceleration: body_max.iter().map(|v| v[l]).collect(),
+                    max_wheel_unloading: unloading_max.iter().map(|v| v[l]).collect(),
                 }),
             }));
         }
