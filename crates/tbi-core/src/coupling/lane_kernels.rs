@@ -198,16 +198,20 @@ pub fn cholesky(z: &mut [Lanes], p: usize, inv_diag: &mut [Lanes]) -> u32 {
                 d[l] -= lkm[l] * lkm[l];
             }
         }
+        // Branch-free, so that the square roots and divisions of the lanes are one SIMD
+        // instruction each (a branch per lane kept them scalar: ~20 cycles apiece).
+        let mut root = ZERO;
+        for l in 0..LANES {
+            let ok = d[l] > 0.0 && d[l] < f64::INFINITY;
+            failed |= u32::from(!ok) << l;
+            root[l] = if ok { d[l] } else { 1.0 };
+        }
         let mut inv = ZERO;
         for l in 0..LANES {
-            let ok = d[l] > 0.0 && d[l].is_finite();
-            if !ok {
-                failed |= 1 << l;
-            }
-            let root = if ok { d[l].sqrt() } else { 1.0 };
-            z[k + p * k][l] = root;
-            inv[l] = 1.0 / root;
+            root[l] = root[l].sqrt();
+            inv[l] = 1.0 / root[l];
         }
+        z[k + p * k] = root;
         inv_diag[k] = inv;
         for i in k + 1..p {
             let mut v = z[i + p * k];
