@@ -246,7 +246,12 @@ impl RailPairTable {
         }
         let combine = |f: fn(f64, f64) -> f64| RailTable {
             x: right.x.clone(),
-            data: right.data.iter().zip(&left.data).map(|(&r, &l)| f(r, l)).collect(),
+            data: right
+                .data
+                .iter()
+                .zip(&left.data)
+                .map(|(&r, &l)| f(r, l))
+                .collect(),
             n_modes: right.n_modes,
         };
         Some(RailPairTable {
@@ -352,7 +357,10 @@ mod tests {
             let mut plane = vec![ZERO; 2 * nm];
             pair.rows_lane(at_r, 0.7, &mut plane, lane);
             for j in 0..2 * nm {
-                assert!((prow[j] - rows[j]).abs() <= 1e-15, "x = {pos}, pair row entry {j}");
+                assert!(
+                    (prow[j] - rows[j]).abs() <= 1e-15,
+                    "x = {pos}, pair row entry {j}"
+                );
                 assert_eq!(plane[j][lane], prow[j]);
             }
         }

@@ -107,16 +107,7 @@ impl RunKernel for VbiSweep<'_> {
 
     fn run(&self, run: &RunSpec, cancel: &AtomicBool) -> Result<Option<RunRecord>> {
         check_run_spec(run, self.trains.len())?;
-        let profile = self.profiles.get(run.realisation).ok_or_else(|| {
-            Error::invalid(
-                "run realisation",
-                run.realisation,
-                format!(
-                    "the sweep has {} irregularity profiles",
-                    self.profiles.len()
-                ),
-            )
-        })?;
+        let profile = self.profile(run.realisation)?;
         if cancel.load(Ordering::Relaxed) {
             return Ok(None);
         }
@@ -233,6 +224,20 @@ struct LanePeaks {
 }
 
 impl<'a> VbiSweep<'a> {
+    /// The irregularity profile of realisation `r`.
+    fn profile(&self, r: usize) -> Result<&'a IrregularityProfile> {
+        self.profiles.get(r).map(|p| &**p).ok_or_else(|| {
+            Error::invalid(
+                "run realisation",
+                r,
+                format!(
+                    "the sweep has {} irregularity profiles",
+                    self.profiles.len()
+                ),
+            )
+        })
+    }
+
     fn plan(&self, run: &RunSpec, train: usize) -> Result<PlannedRun<'a>> {
         check_run_spec(run, self.trains.len())?;
         if run.train != train {
@@ -242,17 +247,7 @@ impl<'a> VbiSweep<'a> {
                 "the runs of a group must be of one train",
             ));
         }
-        let profile: &'a IrregularityProfile =
-            self.profiles.get(run.realisation).ok_or_else(|| {
-                Error::invalid(
-                    "run realisation",
-                    run.realisation,
-                    format!(
-                        "the sweep has {} irregularity profiles",
-                        self.profiles.len()
-                    ),
-                )
-            })?;
+        let profile = self.profile(run.realisation)?;
         let plan = plan_run(
             self.bridge,
             &self.trains[run.train],
