@@ -8,21 +8,47 @@
 //! (HSLM-A10: 87 DOFs, nnz(L) in docs/vbi-coupling.md). The numbers are nalgebra's dense
 //! Cholesky of the permuted matrix; entries outside the elimination pattern are exactly zero
 //! there (they are sums of products with structural zeros) and are dropped. The step then
-//! costs two sparse triangular solves, 2·nnz(L) multiply-adds.
+//! costs two sparse triangular solves, 2·nnz(L) multiply-adds; L is kept by rows and by
+//! columns so that both are gathers (dot products over a row).
 
 use nalgebra::DMatrix;
 
 use super::lane_kernels::{sadd, Lanes};
 
-/// `P S Pᵀ = L Lᵀ` with L stored by rows (strictly lower part) and its diagonal.
+/// The strict lower triangle of L (or of Lᵀ read as rows), row by row: row i is
+/// `entries[start[i]..start[i + 1]]`, each `(column, value)`. Both triangular solves are then
+/// dot products over short rows (no scatter into the solution, so no store-to-load chains).
+#[derive(Debug, Clone)]
+struct TriangleRows {
+    start: Vec<u32>,
+    entries: Vec<(u32, f64)>,
+}
+
+impl TriangleRows {
+    /// Row `i` (`i < n`).
+    #[inline(always)]
+    fn row(&self, i: usize) -> &[(u32, f64)] {
+        // SAFETY: `start` has n + 1 non-decreasing offsets ending at entries.len() (built so
+        // in `SparseCholesky::new`), and every caller passes i < n.
+        unsafe {
+            let (a, b) = (
+                *self.start.get_unchecked(i) as usize,
+                *self.start.get_unchecked(i + 1) as usize,
+            );
+            self.entries.get_unchecked(a..b)
+        }
+    }
+}
+
+/// `P S Pᵀ = L Lᵀ`: L by rows (for L y = P b) and by columns (the rows of Lᵀ, for
+/// Lᵀ (P x) = y), and 1/L_ii.
 #[derive(Debug, Clone)]
 pub struct SparseCholesky {
     n: usize,
     /// `order[k]` = original index of the k-th eliminated DOF.
-    order: Vec<usize>,
-    row_start: Vec<usize>,
-    cols: Vec<usize>,
-    values: Vec<f64>,
+    order: Vec<u32>,
+    lower: TriangleRows,
+    upper: TriangleRows,
     inv_diag: Vec<f64>,
 }
 
@@ -33,34 +59,35 @@ impl SparseCholesky {
         let order = minimum_degree_order(s);
         let permuted = DMatrix::from_fn(n, n, |i, j| s[(order[i], order[j])]);
         let l = permuted.cholesky()?.l();
-        let mut row_start = Vec::with_capacity(n + 1);
-        let (mut cols, mut values) = (Vec::new(), Vec::new());
-        let mut inv_diag = Vec::with_capacity(n);
-        row_start.push(0);
-        for i in 0..n {
-            for j in 0..i {
-                let v = l[(i, j)];
-                if v != 0.0 {
-                    cols.push(j);
-                    values.push(v);
+        let rows = |entry: &dyn Fn(usize, usize) -> f64, upper: bool| {
+            let mut start = vec![0u32];
+            let mut entries = Vec::new();
+            for i in 0..n {
+                let cols = if upper { i + 1..n } else { 0..i };
+                for j in cols {
+                    let v = entry(i, j);
+                    if v != 0.0 {
+                        entries.push((j as u32, v));
+                    }
                 }
+                start.push(entries.len() as u32);
             }
-            row_start.push(cols.len());
-            inv_diag.push(1.0 / l[(i, i)]);
-        }
+            TriangleRows { start, entries }
+        };
+        let lower = rows(&|i, j| l[(i, j)], false);
+        let upper = rows(&|i, j| l[(j, i)], true);
         Some(SparseCholesky {
             n,
-            order,
-            row_start,
-            cols,
-            values,
-            inv_diag,
+            order: order.iter().map(|&k| k as u32).collect(),
+            lower,
+            upper,
+            inv_diag: (0..n).map(|i| 1.0 / l[(i, i)]).collect(),
         })
     }
 
     /// Off-diagonal entries of L.
     pub fn nnz(&self) -> usize {
-        self.values.len()
+        self.lower.entries.len()
     }
 
     /// `x = S⁻¹ b`, using `work` (length n) as scratch.
@@ -70,28 +97,28 @@ impl SparseCholesky {
     pub fn solve(&self, b: &[f64], x: &mut [f64], work: &mut [f64]) {
         let n = self.n;
         let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
+        let (order, inv_diag) = (&self.order[..n], &self.inv_diag[..n]);
         // L y = P b
         for i in 0..n {
-            let (a, e) = (self.row_start[i], self.row_start[i + 1]);
-            let mut acc = b[self.order[i]];
-            for (&j, &v) in self.cols[a..e].iter().zip(&self.values[a..e]) {
-                // SAFETY: stored columns of row i are j < i < n = y.len().
-                acc -= v * unsafe { *y.get_unchecked(j) };
+            // SAFETY: order holds a permutation of 0..n.
+            let mut acc = unsafe { *b.get_unchecked(order[i] as usize) };
+            for &(j, v) in self.lower.row(i) {
+                // SAFETY: stored columns of row i of L are j < i < n = y.len().
+                acc -= v * unsafe { *y.get_unchecked(j as usize) };
             }
-            y[i] = acc * self.inv_diag[i];
+            y[i] = acc * inv_diag[i];
         }
-        // Lᵀ (P x) = y, by rows of L from the last: column-oriented update of y.
+        // Lᵀ (P x) = y from the last row; x is written through the permutation as it goes.
         for i in (0..n).rev() {
-            let xi = y[i] * self.inv_diag[i];
-            y[i] = xi;
-            let (a, e) = (self.row_start[i], self.row_start[i + 1]);
-            for (&j, &v) in self.cols[a..e].iter().zip(&self.values[a..e]) {
-                // SAFETY: as above, j < i < n.
-                unsafe { *y.get_unchecked_mut(j) -= v * xi };
+            let mut acc = y[i];
+            for &(j, v) in self.upper.row(i) {
+                // SAFETY: stored columns of row i of Lᵀ are i < j < n.
+                acc -= v * unsafe { *y.get_unchecked(j as usize) };
             }
-        }
-        for i in 0..n {
-            x[self.order[i]] = y[i];
+            let xi = acc * inv_diag[i];
+            y[i] = xi;
+            // SAFETY: as above.
+            unsafe { *x.get_unchecked_mut(order[i] as usize) = xi };
         }
     }
 }
@@ -105,35 +132,33 @@ impl SparseCholesky {
     pub fn solve_lanes(&self, b: &[Lanes], x: &mut [Lanes], work: &mut [Lanes]) {
         let n = self.n;
         let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
+        let (order, inv_diag) = (&self.order[..n], &self.inv_diag[..n]);
         for i in 0..n {
-            let (a, e) = (self.row_start[i], self.row_start[i + 1]);
-            let mut acc = b[self.order[i]];
-            for (&j, &v) in self.cols[a..e].iter().zip(&self.values[a..e]) {
-                // SAFETY: stored columns of row i are j < i < n = y.len().
-                acc = sadd(acc, -v, unsafe { *y.get_unchecked(j) });
+            // SAFETY: order holds a permutation of 0..n.
+            let mut acc = unsafe { *b.get_unchecked(order[i] as usize) };
+            for &(j, v) in self.lower.row(i) {
+                // SAFETY: stored columns of row i of L are j < i < n = y.len().
+                acc = sadd(acc, -v, unsafe { *y.get_unchecked(j as usize) });
             }
-            let d = self.inv_diag[i];
+            let d = inv_diag[i];
             for l in acc.iter_mut() {
                 *l *= d;
             }
             y[i] = acc;
         }
         for i in (0..n).rev() {
-            let d = self.inv_diag[i];
-            let mut xi = y[i];
-            for l in xi.iter_mut() {
+            let mut acc = y[i];
+            for &(j, v) in self.upper.row(i) {
+                // SAFETY: stored columns of row i of Lᵀ are i < j < n.
+                acc = sadd(acc, -v, unsafe { *y.get_unchecked(j as usize) });
+            }
+            let d = inv_diag[i];
+            for l in acc.iter_mut() {
                 *l *= d;
             }
-            y[i] = xi;
-            let (a, e) = (self.row_start[i], self.row_start[i + 1]);
-            for (&j, &v) in self.cols[a..e].iter().zip(&self.values[a..e]) {
-                // SAFETY: as above, j < i < n.
-                let yj = unsafe { y.get_unchecked_mut(j) };
-                *yj = sadd(*yj, -v, xi);
-            }
-        }
-        for i in 0..n {
-            x[self.order[i]] = y[i];
+            y[i] = acc;
+            // SAFETY: as above.
+            unsafe { *x.get_unchecked_mut(order[i] as usize) = acc };
         }
     }
 }
