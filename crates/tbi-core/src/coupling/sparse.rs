@@ -13,9 +13,10 @@ use super::lane_kernels::{sadd, Lanes, ZERO};
 pub struct SparseRows {
     n_rows: usize,
     n_cols: usize,
-    row_start: Vec<usize>,
-    cols: Vec<usize>,
-    values: Vec<f64>,
+    /// Row i is `entries[row_start[i]..row_start[i + 1]]` (non-decreasing offsets ending at
+    /// entries.len()), each `(column < n_cols, value)`: one stream per row for the gathers.
+    row_start: Vec<u32>,
+    entries: Vec<(u32, f64)>,
 }
 
 impl SparseRows {
@@ -23,24 +24,22 @@ impl SparseRows {
     pub fn from_dense(m: &DMatrix<f64>) -> Self {
         let (n_rows, n_cols) = m.shape();
         let mut row_start = Vec::with_capacity(n_rows + 1);
-        let (mut cols, mut values) = (Vec::new(), Vec::new());
+        let mut entries = Vec::new();
         row_start.push(0);
         for i in 0..n_rows {
             for j in 0..n_cols {
                 let v = m[(i, j)];
                 if v != 0.0 {
-                    cols.push(j);
-                    values.push(v);
+                    entries.push((j as u32, v));
                 }
             }
-            row_start.push(cols.len());
+            row_start.push(entries.len() as u32);
         }
         SparseRows {
             n_rows,
             n_cols,
             row_start,
-            cols,
-            values,
+            entries,
         }
     }
 
@@ -74,7 +73,32 @@ impl SparseRows {
 
     /// Number of stored entries.
     pub fn nnz(&self) -> usize {
-        self.values.len()
+        self.entries.len()
+    }
+
+    /// The stored entries of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= n_rows`.
+    #[inline(always)]
+    fn row(&self, i: usize) -> &[(u32, f64)] {
+        Self::span(&self.entries, [self.row_start[i], self.row_start[i + 1]])
+    }
+
+    /// The entries between two consecutive row offsets.
+    #[inline(always)]
+    fn span(entries: &[(u32, f64)], [a, b]: [u32; 2]) -> &[(u32, f64)] {
+        // SAFETY: the offsets come from row_start, non-decreasing and <= entries.len() (built
+        // so in from_dense).
+        unsafe { entries.get_unchecked(a as usize..b as usize) }
+    }
+
+    /// The rows in order, as spans of stored entries.
+    #[inline(always)]
+    fn rows(&self) -> impl Iterator<Item = &[(u32, f64)]> {
+        self.row_start
+            .windows(2)
+            .map(|w| Self::span(&self.entries, [w[0], w[1]]))
     }
 
     /// `Σ_j A[i, j] x[j]`.
@@ -93,24 +117,27 @@ impl SparseRows {
     /// `row_dot` for a caller that has checked `x.len() >= n_cols`.
     #[inline(always)]
     fn row_dot_unchecked(&self, i: usize, x: &[f64]) -> f64 {
-        let (a, b) = (self.row_start[i], self.row_start[i + 1]);
-        let (cols, values) = (&self.cols[a..b], &self.values[a..b]);
+        Self::dot(self.row(i), x)
+    }
+
+    /// `Σ A[i, j] x[j]` over the stored entries of one row.
+    #[inline(always)]
+    fn dot(row: &[(u32, f64)], x: &[f64]) -> f64 {
         let mut acc = 0.0;
-        for (&j, &v) in cols.iter().zip(values) {
+        for &(j, v) in row {
             // SAFETY: every stored column index is < n_cols (from_dense stores j < ncols)
-            // and the caller checked x.len() >= n_cols.
-            acc += v * unsafe { *x.get_unchecked(j) };
+            // and the callers checked x.len() >= n_cols.
+            acc += v * unsafe { *x.get_unchecked(j as usize) };
         }
         acc
     }
 
     /// The entry A[i, j] (0 if not stored).
     pub fn entry(&self, i: usize, j: usize) -> f64 {
-        let (a, b) = (self.row_start[i], self.row_start[i + 1]);
-        self.cols[a..b]
+        self.row(i)
             .iter()
-            .position(|&c| c == j)
-            .map_or(0.0, |k| self.values[a + k])
+            .find(|&&(c, _)| c as usize == j)
+            .map_or(0.0, |&(_, v)| v)
     }
 
     /// `y[j] += s · A[i, j]` for every stored entry of row `i` (a scaled row scattered into y).
@@ -123,10 +150,9 @@ impl SparseRows {
             y.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        let (a, b) = (self.row_start[i], self.row_start[i + 1]);
-        for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
+        for &(j, v) in self.row(i) {
             // SAFETY: j < n_cols <= y.len() (see row_dot).
-            unsafe { *y.get_unchecked_mut(j) += s * v };
+            unsafe { *y.get_unchecked_mut(j as usize) += s * v };
         }
     }
 
@@ -139,8 +165,8 @@ impl SparseRows {
             x.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        for (i, yi) in y[..self.n_rows].iter_mut().enumerate() {
-            *yi += s * self.row_dot_unchecked(i, x);
+        for (yi, row) in y[..self.n_rows].iter_mut().zip(self.rows()) {
+            *yi += s * Self::dot(row, x);
         }
     }
 
@@ -153,12 +179,12 @@ impl SparseRows {
             x.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        for (i, (yi, ci)) in y[..self.n_rows]
+        for ((yi, ci), row) in y[..self.n_rows]
             .iter_mut()
             .zip(&c[..self.n_rows])
-            .enumerate()
+            .zip(self.rows())
         {
-            *yi = self.row_dot_unchecked(i, x) + ci;
+            *yi = Self::dot(row, x) + ci;
         }
     }
 
@@ -191,11 +217,15 @@ impl SparseRows {
 
     #[inline(always)]
     fn row_dot_lanes_unchecked(&self, i: usize, x: &[Lanes]) -> Lanes {
-        let (a, b) = (self.row_start[i], self.row_start[i + 1]);
+        Self::dot_lanes(self.row(i), x)
+    }
+
+    #[inline(always)]
+    fn dot_lanes(row: &[(u32, f64)], x: &[Lanes]) -> Lanes {
         let mut acc = ZERO;
-        for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
+        for &(j, v) in row {
             // SAFETY: every stored column index is < n_cols <= x.len() (checked by callers).
-            acc = sadd(acc, v, unsafe { *x.get_unchecked(j) });
+            acc = sadd(acc, v, unsafe { *x.get_unchecked(j as usize) });
         }
         acc
     }
@@ -210,8 +240,8 @@ impl SparseRows {
             x.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        for (i, yi) in y[..self.n_rows].iter_mut().enumerate() {
-            *yi = sadd(*yi, s, self.row_dot_lanes_unchecked(i, x));
+        for (yi, row) in y[..self.n_rows].iter_mut().zip(self.rows()) {
+            *yi = sadd(*yi, s, Self::dot_lanes(row, x));
         }
     }
 
@@ -225,12 +255,12 @@ impl SparseRows {
             x.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        for (i, (yi, ci)) in y[..self.n_rows]
+        for ((yi, ci), row) in y[..self.n_rows]
             .iter_mut()
             .zip(&c[..self.n_rows])
-            .enumerate()
+            .zip(self.rows())
         {
-            let mut v = self.row_dot_lanes_unchecked(i, x);
+            let mut v = Self::dot_lanes(row, x);
             for vl in v.iter_mut() {
                 *vl += ci;
             }
@@ -249,10 +279,9 @@ impl SparseRows {
             y.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        let (a, b) = (self.row_start[i], self.row_start[i + 1]);
-        for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
+        for &(j, v) in self.row(i) {
             // SAFETY: j < n_cols <= y.len() (checked above).
-            let yj = unsafe { y.get_unchecked_mut(j) };
+            let yj = unsafe { y.get_unchecked_mut(j as usize) };
             *yj = sadd(*yj, s * v, x);
         }
     }
@@ -267,11 +296,10 @@ impl SparseRows {
             y.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        for (i, xi) in x.iter().enumerate().take(self.n_rows) {
-            let (a, b) = (self.row_start[i], self.row_start[i + 1]);
-            for (&j, &v) in self.cols[a..b].iter().zip(&self.values[a..b]) {
+        for (xi, row) in x.iter().zip(self.rows()) {
+            for &(j, v) in row {
                 // SAFETY: j < n_cols <= y.len() (checked above).
-                let yj = unsafe { y.get_unchecked_mut(j) };
+                let yj = unsafe { y.get_unchecked_mut(j as usize) };
                 *yj = sadd(*yj, s * v, *xi);
             }
         }
