@@ -94,6 +94,60 @@ fn gram_generic(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [
     }
 }
 
+/// In-place Cholesky factor `Z = L Lᵀ` of a small symmetric positive definite p × p matrix
+/// (column-major = row-major by symmetry; row i of the lower triangle becomes row i of L and
+/// `inv_diag[k]` = 1/L_kk; the strict upper triangle is overwritten with scratch). Right-looking:
+/// after each pivot the trailing rows take one rank-1 update, independent multiply-adds over
+/// contiguous memory, so only the p square roots are on the critical path (a row-by-row form
+/// chains every entry to the one before it). `col` (p) is scratch. `false` if Z is not
+/// positive definite.
+#[inline(always)]
+pub fn cholesky(z: &mut [f64], p: usize, inv_diag: &mut [f64], col: &mut [f64]) -> bool {
+    let (z, col) = (&mut z[..p * p], &mut col[..p]);
+    for k in 0..p {
+        let d = z[k * p + k];
+        if !(d > 0.0 && d < f64::INFINITY) {
+            return false;
+        }
+        let root = d.sqrt();
+        let inv = 1.0 / root;
+        z[k * p + k] = root;
+        inv_diag[k] = inv;
+        for i in k + 1..p {
+            let v = z[i * p + k] * inv;
+            z[i * p + k] = v;
+            col[i] = v;
+        }
+        // Z_ij −= L_ik L_jk for k < j ≤ i.
+        for i in k + 1..p {
+            let lik = col[i];
+            for (zij, &ljk) in z[i * p + k + 1..=i * p + i].iter_mut().zip(&col[k + 1..=i]) {
+                *zij -= lik * ljk;
+            }
+        }
+    }
+    true
+}
+
+/// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`].
+#[inline(always)]
+pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, x: &mut [f64]) {
+    let (l, x) = (&l[..p * p], &mut x[..p]);
+    for i in 0..p {
+        x[i] = (x[i] - dot(&l[i * p..i * p + i], &x[..i])) * inv_diag[i];
+    }
+    // Lᵀ x = y from the last row: once x_i is known, take its column of Lᵀ (row i of L)
+    // out of the rows above.
+    for i in (0..p).rev() {
+        let xi = x[i] * inv_diag[i];
+        x[i] = xi;
+        let (head, _) = x.split_at_mut(i);
+        for (h, &lij) in head.iter_mut().zip(&l[i * p..i * p + i]) {
+            *h -= lij * xi;
+        }
+    }
+}
+
 /// Sum with four independent partial sums (for the finiteness check of a step).
 #[inline]
 pub fn sum(a: &[f64]) -> f64 {
@@ -168,5 +222,27 @@ mod tests {
                 assert!((z1[r + p * s] - want).abs() < 1e-12 && z1[s + p * r] == z1[r + p * s]);
             }
         }
+        // Cholesky of Z = a aᵀ + diag, then Z x = v.
+        let mut zc = z1.clone();
+        for r in 0..p {
+            zc[r + p * r] += 1.0;
+        }
+        let zs = zc.clone();
+        let mut inv = vec![0.0; p];
+        let mut col = vec![0.0; p];
+        assert!(cholesky(&mut zc, p, &mut inv, &mut col));
+        let mut x: Vec<f64> = v[..p].to_vec();
+        cholesky_solve(&zc, &inv, p, &mut x);
+        for r in 0..p {
+            let zx: f64 = (0..p).map(|s| zs[r + p * s] * x[s]).sum();
+            assert!(
+                (zx - v[r]).abs() < 1e-10 * (1.0 + v[r].abs()),
+                "{zx} vs {}",
+                v[r]
+            );
+        }
+        let mut bad = zs.clone();
+        bad[p * p - 1] = -1.0;
+        assert!(!cholesky(&mut bad, p, &mut inv, &mut col));
     }
 }

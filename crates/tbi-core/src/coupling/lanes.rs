@@ -103,6 +103,7 @@ pub struct LaneStepper<'a> {
     xi_new: Vec<Lanes>,
     lambda: Vec<Lanes>,
     s: Vec<Lanes>,
+    /// Φ_a ξ, Φ_a ξ̇, Φ_a ξ̈ of each lane over x_w (3 n_w), zero off its contact rows.
     xw: Vec<Lanes>,
     force: Vec<Lanes>,
 }
@@ -201,7 +202,7 @@ impl<'a> LaneStepper<'a> {
             xi_new: zeros(n_m),
             lambda: zeros(p_cap),
             s: zeros(p_cap),
-            xw: zeros(3 * n_w + 2 * n_v),
+            xw: zeros(3 * n_w),
             force: zeros(n_w),
         };
         for l in 0..LANES {
@@ -603,17 +604,32 @@ impl<'a> LaneStepper<'a> {
     fn wheel_forces_impl(&mut self, out: &mut [Lanes]) {
         let ops = self.ops;
         let (n_v, n_w, p) = (ops.n_v, ops.n_w, self.p);
-        self.xw[..3 * n_w].copy_from_slice(&self.eta);
-        self.xw[3 * n_w..].copy_from_slice(&self.veh[..2 * n_v]);
+        // As VbiStepper::wheel_forces: the vehicle and T η parts over every wheelset, then the
+        // Φ_a parts column by column of the rows that are contact rows of some lane (each
+        // lane's values scattered over x_w, zero where the row is not its own).
+        ops.vehicle_on_wheelsets.mul_offset_lanes(
+            &self.veh[..2 * n_v],
+            &ops.neg_gravity_w,
+            &mut self.force,
+        );
+        if self.lanes.iter().any(|l| l.irregular) {
+            ops.wheelset.mul_add_lanes(1.0, &self.eta, &mut self.force);
+        }
         for (l, lane) in self.lanes.iter().enumerate() {
             for order in 0..3 {
                 for (r, &d) in lane.dofs.iter().enumerate() {
-                    self.xw[order * n_w + d][l] += self.phi_state[order * p + r][l];
+                    self.xw[order * n_w + d][l] = self.phi_state[order * p + r][l];
                 }
             }
         }
-        ops.contact_force
-            .mul_offset_lanes(&self.xw, &ops.neg_gravity_w, &mut self.force);
+        for order in 0..3 {
+            for &d in &self.union_dofs {
+                let c = order * n_w + d;
+                ops.wheelset_columns
+                    .scatter_row_lanes(c, 1.0, self.xw[c], &mut self.force);
+                self.xw[c] = ZERO;
+            }
+        }
         for (k, &[dz, dr]) in self.wheelset_dofs.iter().enumerate() {
             let (fz, mx) = (self.force[dz], self.force[dr]);
             for l in 0..LANES {

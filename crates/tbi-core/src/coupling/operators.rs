@@ -42,9 +42,10 @@ pub struct CoupledOperators {
     pub(crate) coupling_t: SparseRows,
     /// [K_w C_w M_w] (n_w × 3n_w) on [x_w; ẋ_w; ẍ_w] (and on [T η; T η̇; T η̈], Eq. 12).
     pub(crate) wheelset: SparseRows,
-    /// [K_w C_w M_w K_vwᵀ C_vwᵀ] (n_w × (3n_w + 2n_v)) on [x_w; ẋ_w; ẍ_w; x_v; ẋ_v]: the
-    /// wheelset equations (second row of seed 002 Eq. 5) without the weight.
-    pub(crate) contact_force: SparseRows,
+    /// The columns of [K_w C_w M_w] (one row per column o·n_w + d): the wheelset equations
+    /// (second row of seed 002 Eq. 5) take Φ_a ξ, Φ_a ξ̇, Φ_a ξ̈ column by column of the
+    /// contact rows, so the wheel forces touch only the wheelsets on the bridge.
+    pub(crate) wheelset_columns: SparseRows,
     /// −P_w.
     pub(crate) neg_gravity_w: Vec<f64>,
     /// [M_w C_w] (n_w × 2n_w) on [φu; φw] scattered over x_w.
@@ -134,13 +135,11 @@ impl CoupledOperators {
             coupling_t: SparseRows::from_dense_transposed(&a),
             wheelset: SparseRows::from_dense_blocks(&[&m.stiffness_w, &m.damping_w, &m.mass_w]),
             history_w: SparseRows::from_dense_blocks(&[&m.mass_w, &m.damping_w]),
-            contact_force: SparseRows::from_dense_blocks(&[
-                &m.stiffness_w,
-                &m.damping_w,
-                &m.mass_w,
-                &m.stiffness_vw.transpose(),
-                &m.damping_vw.transpose(),
-            ]),
+            wheelset_columns: SparseRows::from_dense_transposed(&DMatrix::from_fn(
+                n_w,
+                3 * n_w,
+                |i, j| [&m.stiffness_w, &m.damping_w, &m.mass_w][j / n_w][(i, j % n_w)],
+            )),
             neg_gravity_w: m.gravity_w.iter().map(|g| -g).collect(),
             gravity_v: m.gravity_v.iter().copied().collect(),
             gravity_w: m.gravity_w.iter().copied().collect(),

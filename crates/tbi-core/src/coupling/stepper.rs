@@ -23,7 +23,7 @@
 //! `Φ_a ξ = E_aa⁻¹ λ`. Cost per step O(p² n_m + p³ + n_v p) plus the sparse vehicle products
 //! and solves; nothing is allocated except when the set of wheelsets on the bridge changes.
 
-use nalgebra::{DMatrix, DVector, DVectorViewMut};
+use nalgebra::{DMatrix, DVector};
 
 use super::kernels;
 use super::operators::CoupledOperators;
@@ -128,7 +128,9 @@ pub struct VbiStepper<'a> {
     active: (usize, usize),
     dofs: Vec<usize>,
     e_inv: DMatrix<f64>,
-    z_buf: DMatrix<f64>,
+    /// The Woodbury matrix Z (p × p), then its Cholesky factor, and 1/L_kk.
+    z_buf: Vec<f64>,
+    inv_diag: Vec<f64>,
     /// [Φ_a ξ; Φ_a ξ̇; Φ_a ξ̈] (3 p) at the current step, for the wheel forces.
     phi_state: Vec<f64>,
     /// Φ_a rows as columns (n_m × p, column-major), and the same scaled by D_b⁻¹.
@@ -158,8 +160,6 @@ pub struct VbiStepper<'a> {
     scatter: Vec<f64>,
     xv_new: Vec<f64>,
     xi_new: Vec<f64>,
-    /// [x_w; ẋ_w; ẍ_w; x_v; ẋ_v] (3 n_w + 2 n_v), the operand of the wheelset equations.
-    xw: Vec<f64>,
     force: Vec<f64>,
 }
 
@@ -201,7 +201,8 @@ impl<'a> VbiStepper<'a> {
             active: (0, 0),
             dofs: Vec::with_capacity(n_w),
             e_inv: DMatrix::zeros(0, 0),
-            z_buf: DMatrix::zeros(0, 0),
+            z_buf: zeros(n_w * n_w),
+            inv_diag: zeros(n_w),
             phi_state: zeros(6 * n_w),
             phi: zeros(n_m * n_w),
             phi_scaled: zeros(n_m * n_w),
@@ -224,7 +225,6 @@ impl<'a> VbiStepper<'a> {
             scatter: zeros(2 * n_w),
             xv_new: zeros(n_v),
             xi_new: zeros(n_m),
-            xw: zeros(3 * n_w + 2 * n_v),
             force: zeros(n_w),
         };
         st.locate(0)?;
@@ -393,9 +393,7 @@ impl<'a> VbiStepper<'a> {
             self.single_rail,
             &mut self.dofs,
         );
-        let p = self.dofs.len();
         self.e_inv = self.ops.e_inverse(&self.dofs)?;
-        self.z_buf = DMatrix::zeros(p, p);
         Ok(())
     }
 
@@ -487,25 +485,23 @@ impl<'a> VbiStepper<'a> {
 
         if p > 0 {
             // Z = E_aa⁻¹ + Φ_a D_b⁻¹ Φ_aᵀ, λ = Z⁻¹ Φ_a g.
-            let mut zm = std::mem::replace(&mut self.z_buf, DMatrix::zeros(0, 0));
             kernels::gram(
                 &self.phi,
                 &self.phi_scaled,
                 n_m,
                 p,
                 self.e_inv.as_slice(),
-                zm.as_mut_slice(),
+                &mut self.z_buf,
             );
             kernels::project(&self.phi, n_m, p, &self.g, &mut self.lambda);
-            let chol = zm.cholesky().ok_or_else(|| {
-                Error::invalid(
+            if !kernels::cholesky(&mut self.z_buf, p, &mut self.inv_diag, &mut self.s) {
+                return Err(Error::invalid(
                     format!("coupled system at step {n1}"),
                     "E_aa⁻¹ + Φ D_b⁻¹ Φᵀ",
                     "not positive definite",
-                )
-            })?;
-            chol.solve_mut(&mut DVectorViewMut::from_slice(&mut self.lambda[..p], p));
-            self.z_buf = chol.unpack();
+                ));
+            }
+            kernels::cholesky_solve(&self.z_buf, &self.inv_diag, p, &mut self.lambda);
             kernels::combine(
                 &self.phi_scaled,
                 n_m,
@@ -620,17 +616,24 @@ impl<'a> VbiStepper<'a> {
     fn wheel_forces_impl(&mut self, out: &mut [f64]) {
         let ops = self.ops;
         let (n_v, n_w) = (ops.n_v, ops.n_w);
-        self.xw[..3 * n_w].copy_from_slice(&self.eta);
-        self.xw[3 * n_w..].copy_from_slice(&self.veh[..2 * n_v]);
+        // x_w = Φ_a ξ + T η: the vehicle and T η parts over every wheelset, then the Φ_a parts
+        // column by column of the contact rows.
+        ops.vehicle_on_wheelsets.mul_offset(
+            &self.veh[..2 * n_v],
+            &ops.neg_gravity_w,
+            &mut self.force,
+        );
+        if self.irregular {
+            ops.wheelset.mul_add(1.0, &self.eta, &mut self.force);
+        }
         let p = self.dofs.len();
         for order in 0..3 {
             let phi_q = &self.phi_state[order * p..(order + 1) * p];
-            for (r, &d) in self.dofs.iter().enumerate() {
-                self.xw[order * n_w + d] += phi_q[r];
+            for (&d, &v) in self.dofs.iter().zip(phi_q) {
+                ops.wheelset_columns
+                    .scatter_row(order * n_w + d, v, &mut self.force);
             }
         }
-        ops.contact_force
-            .mul_offset(&self.xw, &ops.neg_gravity_w, &mut self.force);
         let lever = 0.5 / self.geo.half_gauge;
         for (k, &[dz, dr]) in self.wheelset_dofs.iter().enumerate() {
             let (fz, mx) = (self.force[dz], self.force[dr]);
