@@ -43,31 +43,65 @@ pub fn sadd(acc: Lanes, s: f64, a: Lanes) -> Lanes {
     r
 }
 
-/// Four dot products of length n at once, `Σ_j rows[k][j] ⊙ v[j]` (in registers; the four
-/// chains hide the add latency).
+/// Four dot products of length n at once, `Σ_j rows[k][j] ⊙ v[j]` (in registers). Even and
+/// odd j go to separate partial sums, so eight independent chains hide the add latency.
 #[inline(always)]
 fn dot4(rows: [&[Lanes]; 4], v: &[Lanes], init: [Lanes; 4]) -> [Lanes; 4] {
     let n = v.len();
     let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
     let [mut a0, mut a1, mut a2, mut a3] = init;
-    for j in 0..n {
+    let [mut b0, mut b1, mut b2, mut b3] = [ZERO; 4];
+    let mut j = 0;
+    while j + 2 <= n {
+        let (x, y) = (v[j], v[j + 1]);
+        a0 = madd(a0, r0[j], x);
+        a1 = madd(a1, r1[j], x);
+        a2 = madd(a2, r2[j], x);
+        a3 = madd(a3, r3[j], x);
+        b0 = madd(b0, r0[j + 1], y);
+        b1 = madd(b1, r1[j + 1], y);
+        b2 = madd(b2, r2[j + 1], y);
+        b3 = madd(b3, r3[j + 1], y);
+        j += 2;
+    }
+    if j < n {
         let x = v[j];
         a0 = madd(a0, r0[j], x);
         a1 = madd(a1, r1[j], x);
         a2 = madd(a2, r2[j], x);
         a3 = madd(a3, r3[j], x);
     }
-    [a0, a1, a2, a3]
+    [add(a0, b0), add(a1, b1), add(a2, b2), add(a3, b3)]
 }
 
-/// One dot product of length n, `init + Σ_j a[j] ⊙ v[j]`.
+/// `a + b`.
+#[inline(always)]
+fn add(a: Lanes, b: Lanes) -> Lanes {
+    let mut r = a;
+    for l in 0..LANES {
+        r[l] += b[l];
+    }
+    r
+}
+
+/// One dot product of length n, `init + Σ_j a[j] ⊙ v[j]`, summed exactly as one row of
+/// [`dot4`] (even and odd j apart), so that a row's value does not depend on whether it fell
+/// in a block of four (which depends on the batch's row count p).
 #[inline(always)]
 fn dot1(a: &[Lanes], v: &[Lanes], init: Lanes) -> Lanes {
-    let mut acc = init;
-    for (x, y) in a.iter().zip(v) {
-        acc = madd(acc, *x, *y);
+    let n = v.len();
+    let a = &a[..n];
+    let (mut acc, mut odd) = (init, ZERO);
+    let mut j = 0;
+    while j + 2 <= n {
+        acc = madd(acc, a[j], v[j]);
+        odd = madd(odd, a[j + 1], v[j + 1]);
+        j += 2;
     }
-    acc
+    if j < n {
+        acc = madd(acc, a[j], v[j]);
+    }
+    add(acc, odd)
 }
 
 /// `out[r] = Σ_j cols[r n + j] ⊙ v[j]` for r < p.
@@ -186,18 +220,15 @@ pub fn gram(
 /// In-place Cholesky factor of each lane's p × p symmetric positive definite `z`
 /// (column-major; the lower triangle becomes L, `inv_diag[k]` = 1/L_kk). Returns a bit mask of
 /// the lanes whose matrix is not positive definite (their pivots are replaced by 1 so that the
-/// other lanes' arithmetic is untouched and nothing divides by zero).
+/// other lanes' arithmetic is untouched and nothing divides by zero). Right-looking: after each
+/// pivot the trailing columns take one rank-1 update, independent multiply-adds down contiguous
+/// columns, so only the pivots are on the critical path.
 #[inline(always)]
 pub fn cholesky(z: &mut [Lanes], p: usize, inv_diag: &mut [Lanes]) -> u32 {
+    let z = &mut z[..p * p];
     let mut failed = 0u32;
     for k in 0..p {
-        let mut d = z[k + p * k];
-        for m in 0..k {
-            let lkm = z[k + p * m];
-            for l in 0..LANES {
-                d[l] -= lkm[l] * lkm[l];
-            }
-        }
+        let d = z[k + p * k];
         // Branch-free, so that the square roots and divisions of the lanes are one SIMD
         // instruction each (a branch per lane kept them scalar: ~20 cycles apiece).
         let mut root = ZERO;
@@ -213,50 +244,67 @@ pub fn cholesky(z: &mut [Lanes], p: usize, inv_diag: &mut [Lanes]) -> u32 {
         }
         z[k + p * k] = root;
         inv_diag[k] = inv;
-        for i in k + 1..p {
-            let mut v = z[i + p * k];
-            for m in 0..k {
-                let (lim, lkm) = (z[i + p * m], z[k + p * m]);
-                for l in 0..LANES {
-                    v[l] -= lim[l] * lkm[l];
-                }
-            }
+        let (head, tail) = z.split_at_mut(p * (k + 1));
+        let col_k = &mut head[p * k + k + 1..];
+        for v in col_k.iter_mut() {
             for l in 0..LANES {
                 v[l] *= inv[l];
             }
-            z[i + p * k] = v;
+        }
+        // Z_ij −= L_ik L_jk for k < j ≤ i: column j of the trailing block.
+        for (jj, col_j) in tail.chunks_exact_mut(p).enumerate() {
+            let j = k + 1 + jj;
+            let ljk = col_k[jj];
+            for (zij, lik) in col_j[j..].iter_mut().zip(&col_k[jj..]) {
+                let mut v = *zij;
+                for l in 0..LANES {
+                    v[l] -= lik[l] * ljk[l];
+                }
+                *zij = v;
+            }
         }
     }
     failed
 }
 
-/// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`].
+/// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`]. Both passes walk the columns of L
+/// (contiguous): the forward one as independent updates of the entries below, the backward
+/// one as dot products with two partial sums.
 #[inline(always)]
 pub fn cholesky_solve(lower: &[Lanes], inv_diag: &[Lanes], p: usize, x: &mut [Lanes]) {
     let x = &mut x[..p];
     for i in 0..p {
-        let mut v = x[i];
-        for m in 0..i {
-            let lim = lower[i + p * m];
-            for l in 0..LANES {
-                v[l] -= lim[l] * x[m][l];
-            }
-        }
+        let mut xi = x[i];
         for l in 0..LANES {
-            v[l] *= inv_diag[i][l];
+            xi[l] *= inv_diag[i][l];
         }
-        x[i] = v;
+        x[i] = xi;
+        let col = &lower[p * i + i + 1..p * (i + 1)];
+        for (xm, lmi) in x[i + 1..].iter_mut().zip(col) {
+            let mut v = *xm;
+            for l in 0..LANES {
+                v[l] -= lmi[l] * xi[l];
+            }
+            *xm = v;
+        }
     }
     for i in (0..p).rev() {
-        let mut v = x[i];
-        for m in i + 1..p {
-            let lmi = lower[m + p * i];
-            for l in 0..LANES {
-                v[l] -= lmi[l] * x[m][l];
-            }
+        let col = &lower[p * i + i + 1..p * (i + 1)];
+        let (mut a, mut b) = (ZERO, ZERO);
+        let tail = &x[i + 1..];
+        let mut m = 0;
+        while m + 2 <= col.len() {
+            a = madd(a, col[m], tail[m]);
+            b = madd(b, col[m + 1], tail[m + 1]);
+            m += 2;
         }
+        if m < col.len() {
+            a = madd(a, col[m], tail[m]);
+        }
+        let s = add(a, b);
+        let mut v = x[i];
         for l in 0..LANES {
-            v[l] *= inv_diag[i][l];
+            v[l] = (v[l] - s[l]) * inv_diag[i][l];
         }
         x[i] = v;
     }
@@ -311,6 +359,13 @@ mod tests {
                 assert!((c[j][l] - want).abs() < 1e-12);
             }
         }
+        // A row's projection does not depend on the row count (blocks of four or single
+        // rows), so a lane's numbers do not depend on the batch it is in.
+        let mut padded = a.clone();
+        padded.resize(n * (p + 3), ZERO);
+        let mut out_padded = vec![ZERO; p + 3];
+        project(&padded, n, p + 3, &v, &mut out_padded);
+        assert_eq!(&out_padded[..p], &out[..]);
         // A lane with an indefinite matrix is reported; the others are factored.
         let mut bad = zs.clone();
         bad[0][2] = -1.0;

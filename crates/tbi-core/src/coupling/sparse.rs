@@ -220,14 +220,26 @@ impl SparseRows {
         Self::dot_lanes(self.row(i), x)
     }
 
+    /// Two partial sums (even and odd entries), so that two add chains overlap.
     #[inline(always)]
     fn dot_lanes(row: &[(u32, f64)], x: &[Lanes]) -> Lanes {
-        let mut acc = ZERO;
-        for &(j, v) in row {
-            // SAFETY: every stored column index is < n_cols <= x.len() (checked by callers).
-            acc = sadd(acc, v, unsafe { *x.get_unchecked(j as usize) });
+        let (mut a, mut b) = (ZERO, ZERO);
+        let pairs = row.chunks_exact(2);
+        let rest = pairs.remainder();
+        // SAFETY (both loops): every stored column index is < n_cols <= x.len() (checked by
+        // callers).
+        for pair in pairs {
+            let ((j0, v0), (j1, v1)) = (pair[0], pair[1]);
+            a = sadd(a, v0, unsafe { *x.get_unchecked(j0 as usize) });
+            b = sadd(b, v1, unsafe { *x.get_unchecked(j1 as usize) });
         }
-        acc
+        for &(j, v) in rest {
+            a = sadd(a, v, unsafe { *x.get_unchecked(j as usize) });
+        }
+        for l in 0..a.len() {
+            a[l] += b[l];
+        }
+        a
     }
 
     /// `y += s · A x` per lane.
