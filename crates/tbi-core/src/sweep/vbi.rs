@@ -139,16 +139,19 @@ impl RunKernel for VbiSweep<'_> {
         let n_bodies = r.car_body_labels.len();
         let n_wheels = 2 * r.n_wheelsets();
         let max_car_body_acceleration = Response::max_abs(&r.car_body_acceleration, n_bodies);
-        let mut max_wheel_unloading = vec![f64::NEG_INFINITY; n_wheels];
+        let (mut lo, mut hi) = (
+            vec![f64::INFINITY; n_wheels],
+            vec![f64::NEG_INFINITY; n_wheels],
+        );
         for row in r.wheel_forces.chunks_exact(n_wheels) {
-            for ((m, p), p0) in max_wheel_unloading
-                .iter_mut()
-                .zip(row)
-                .zip(&r.static_wheel_loads)
-            {
-                *m = m.max((p0 - p) / p0);
+            for ((lo, hi), &f) in lo.iter_mut().zip(&mut hi).zip(row) {
+                *lo = lo.min(f);
+                *hi = hi.max(f);
             }
         }
+        let max_wheel_unloading = (0..n_wheels)
+            .map(|k| peak_unloading(r.static_wheel_loads[k], lo[k], hi[k]))
+            .collect();
         Ok(Some(RunRecord {
             max_acceleration,
             max_displacement,
@@ -341,7 +344,10 @@ impl<'a> VbiSweep<'a> {
         let mut scratch = self.projection.buffer();
         let mut forces: Vec<Lanes> = vec![ZERO; n_wheels];
         let mut body_max = vec![ZERO; bodies.len()];
-        let mut unloading_max = vec![[f64::NEG_INFINITY; LANES]; n_wheels];
+        // Extreme wheel forces of each lane; ΔP/P̄ = (P̄ − P)/P̄ is monotone in P, so its peak
+        // follows from them at the end (no division per wheel and step; the same value).
+        let mut force_min = vec![[f64::INFINITY; LANES]; n_wheels];
+        let mut force_max = vec![[f64::NEG_INFINITY; LANES]; n_wheels];
         let n_max = planned.iter().map(|(_, p)| p.n_steps).max().unwrap_or(0);
         for n in 0..n_max {
             if n > 0 {
@@ -370,10 +376,12 @@ impl<'a> VbiSweep<'a> {
                     }
                 }
             }
-            for ((m, f), p0) in unloading_max.iter_mut().zip(&forces).zip(&static_loads) {
+            for ((lo, hi), f) in force_min.iter_mut().zip(&mut force_max).zip(&forces) {
                 for l in 0..LANES {
-                    let u = (p0 - f[l]) / p0;
-                    m[l] = if live[l] { m[l].max(u) } else { m[l] };
+                    if live[l] {
+                        lo[l] = lo[l].min(f[l]);
+                        hi[l] = hi[l].max(f[l]);
+                    }
                 }
             }
             let mut ended = [false; LANES];
@@ -432,11 +440,33 @@ impl<'a> VbiSweep<'a> {
                 t_exit: plan.t_exit,
                 vehicle: Some(VehiclePeaks {
                     max_car_body_acceleration: body_max.iter().map(|v| v[l]).collect(),
-                    max_wheel_unloading: unloading_max.iter().map(|v| v[l]).collect(),
+                    max_wheel_unloading: static_loads
+                        .iter()
+                        .zip(force_min.iter().zip(&force_max))
+                        .map(|(p0, (lo, hi))| peak_unloading(*p0, lo[l], hi[l]))
+                        .collect(),
                 }),
             }));
         }
         Some(records)
+    }
+}
+
+/// The peak wheel unloading max_t (P̄ − P(t))/P̄ from the extreme forces of the run [N]: the
+/// ratio falls as P rises when P̄ > 0, so the peak is at the smallest force (and at the largest
+/// for P̄ < 0); NaN for P̄ = 0 or a run without steps.
+fn peak_unloading(p_static: f64, force_min: f64, force_max: f64) -> f64 {
+    let extreme = if p_static > 0.0 {
+        force_min
+    } else if p_static < 0.0 {
+        force_max
+    } else {
+        return f64::NAN;
+    };
+    if extreme.is_finite() {
+        (p_static - extreme) / p_static
+    } else {
+        f64::NAN
     }
 }
 
