@@ -65,8 +65,11 @@ pub struct LaneStepper<'a> {
     pair: Option<RailPairTable>,
     lanes: Vec<Lane<'a>>,
     step: usize,
-    /// [x_v; ẋ_v; ẍ_v] (3 n_v), ξ, ξ̇, ξ̈ (n_m), [T η; T η̇; T η̈] (3 n_w).
+    /// [q; q̇; q̈] (3 n_v, x_v = T q as in [`VbiStepper`]), ξ, ξ̇, ξ̈ (n_m),
+    /// [T η; T η̇; T η̈] (3 n_w).
     veh: Vec<Lanes>,
+    /// ẍ_v converted for [`LaneStepper::vehicle_acceleration`].
+    seed_acceleration: Vec<Lanes>,
     xi: Vec<Lanes>,
     vi: Vec<Lanes>,
     ai: Vec<Lanes>,
@@ -172,6 +175,7 @@ impl<'a> LaneStepper<'a> {
             lanes,
             step: 0,
             veh: zeros(3 * n_v),
+            seed_acceleration: zeros(n_v),
             xi: zeros(n_m),
             vi: zeros(n_m),
             ai: zeros(n_m),
@@ -257,8 +261,17 @@ impl<'a> LaneStepper<'a> {
         (&self.xi, &self.ai)
     }
 
-    /// ẍ_v of every lane at the current step.
-    pub fn vehicle_acceleration(&self) -> &[Lanes] {
+    /// ẍ_v (the seed's DOFs) of every lane at the current step.
+    pub fn vehicle_acceleration(&mut self) -> &[Lanes] {
+        let n_v = self.ops.n_v;
+        self.ops
+            .coords
+            .to_seed_lanes(&self.veh[2 * n_v..], &mut self.seed_acceleration);
+        &self.seed_acceleration
+    }
+
+    /// q̈ of every lane (x_v = T q, [`CoupledOperators::coordinates`]) at the current step.
+    pub fn hinge_acceleration(&self) -> &[Lanes] {
         &self.veh[2 * self.ops.n_v..]
     }
 

@@ -36,6 +36,7 @@
 //! Equations, validation and measured cost: docs/vbi-coupling.md.
 
 pub mod frequency_bound;
+pub mod hinge_coordinates;
 pub mod kernels;
 pub mod lane_kernels;
 pub mod lanes;

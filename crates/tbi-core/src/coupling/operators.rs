@@ -16,6 +16,7 @@
 
 use nalgebra::DMatrix;
 
+use super::hinge_coordinates::HingeCoordinates;
 use super::newmark::NewmarkConstants;
 use super::sparse::SparseRows;
 use super::sparse_cholesky::SparseCholesky;
@@ -27,6 +28,9 @@ use crate::modal::ModalBridge;
 #[derive(Debug, Clone)]
 pub struct CoupledOperators {
     pub(crate) newmark: NewmarkConstants,
+    /// x_v = T q: every vehicle block below acts on the hinge coordinates q, and the
+    /// steppers' vehicle states are q (converted at their public accessors).
+    pub(crate) coords: HingeCoordinates,
     pub(crate) n_v: usize,
     pub(crate) n_w: usize,
     pub(crate) n_m: usize,
@@ -73,7 +77,24 @@ impl CoupledOperators {
     /// `InvalidParameter` if S_vv or E is not positive definite (cannot happen for a valid
     /// [`VbiTrain`]; reported rather than assumed).
     pub fn new(train: &VbiTrain, bridge: &ModalBridge, newmark: NewmarkConstants) -> Result<Self> {
-        let m = train.matrices();
+        Self::in_coordinates(
+            train,
+            bridge,
+            newmark,
+            HingeCoordinates::new(train.dof_map()),
+        )
+    }
+
+    /// As [`CoupledOperators::new`] with the vehicle blocks in the coordinates `coords`
+    /// (identity: the seed's DOFs, the reference of the tests).
+    pub(crate) fn in_coordinates(
+        train: &VbiTrain,
+        bridge: &ModalBridge,
+        newmark: NewmarkConstants,
+        coords: HingeCoordinates,
+    ) -> Result<Self> {
+        let in_q = coords.vehicle_matrices(train.matrices());
+        let m = &in_q;
         let (n_v, n_w, n_m) = (
             train.n_vehicle_dofs(),
             train.n_wheelset_dofs(),
@@ -111,6 +132,7 @@ impl CoupledOperators {
             .collect();
         Ok(CoupledOperators {
             newmark,
+            coords,
             n_v,
             n_w,
             n_m,
@@ -174,6 +196,11 @@ impl CoupledOperators {
             self.wheelset.nnz(),
             self.s_vv.nnz(),
         ]
+    }
+
+    /// The vehicle coordinates the blocks act on, x_v = T q.
+    pub fn coordinates(&self) -> &HingeCoordinates {
+        &self.coords
     }
 
     /// `out = S_vv⁻¹ r` (sparse triangular solves; `work` has length n_v).

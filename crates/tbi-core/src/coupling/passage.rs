@@ -1,6 +1,7 @@
 //! One passage of a multibody train over a modal bridge (the VBI model of seed 002).
 
 use super::frequency_bound::CoupledFrequencyBound;
+use super::hinge_coordinates::HingeCoordinates;
 use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
 use super::stepper::{RunGeometry, VbiStepper};
@@ -123,16 +124,36 @@ pub fn simulate_vbi(
     profile: &IrregularityProfile,
     opts: &VbiOptions,
 ) -> Result<VbiResponse> {
+    let coords = HingeCoordinates::new(train.dof_map());
+    simulate_vbi_in(bridge, train, track, speed, outputs, profile, opts, coords)
+}
+
+/// [`simulate_vbi`] stepping the vehicle in the coordinates `coords` (the identity gives the
+/// seed's DOFs: the reference of the hinge-coordinate tests).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn simulate_vbi_in(
+    bridge: &ModalBridge,
+    train: &VbiTrain,
+    track: Track,
+    speed: f64,
+    outputs: &OutputPoints,
+    profile: &IrregularityProfile,
+    opts: &VbiOptions,
+    coords: HingeCoordinates,
+) -> Result<VbiResponse> {
     let plan = plan_run(bridge, train, track, speed, outputs, profile, opts)?;
-    let ops = CoupledOperators::new(train, bridge, plan.newmark)?;
+    let ops = CoupledOperators::in_coordinates(train, bridge, plan.newmark, coords)?;
     let (geo, n_steps, t_exit, popts) = (plan.geo, plan.n_steps, plan.t_exit, plan.popts);
     let mut stepper = VbiStepper::new(&ops, train, geo, profile)?;
 
     let (n_v, n_m, n_ws) = (ops.n_v, ops.n_m, train.n_wheelsets());
     let bodies = train.car_bodies();
     let map = train.dof_map();
-    let expressions: Vec<Vec<(usize, f64)>> =
-        bodies.iter().map(|&b| map.bounce_expression(b)).collect();
+    // Car-body heights in the stepper's coordinates (q̈, not x_v, is at hand every step).
+    let expressions: Vec<Vec<(usize, f64)>> = bodies
+        .iter()
+        .map(|&b| ops.coordinates().bounce_expression(map, b))
+        .collect();
     let mut modal = ModalHistory {
         n_steps,
         n_modes: n_m,
@@ -157,12 +178,13 @@ pub fn simulate_vbi(
         modal.q.extend_from_slice(xi);
         modal.qd.extend_from_slice(vi);
         modal.qdd.extend_from_slice(ai);
-        let (xv, vv, av) = stepper.vehicle_state();
         if let Some(h) = vehicle.as_mut() {
+            let (xv, vv, av) = stepper.vehicle_state();
             h.displacement.extend_from_slice(xv);
             h.velocity.extend_from_slice(vv);
             h.acceleration.extend_from_slice(av);
         }
+        let av = stepper.hinge_acceleration();
         car_body_acceleration.extend(
             expressions
                 .iter()

@@ -116,8 +116,11 @@ pub struct VbiStepper<'a> {
     distances: Vec<f64>,
     wheelset_dofs: Vec<[usize; 2]>,
     step: usize,
-    /// Vehicle state [x_v; ẋ_v; ẍ_v] (3 n_v) at the current step.
+    /// Vehicle state [q; q̇; q̈] (3 n_v) at the current step, in the operators' coordinates
+    /// (x_v = T q).
     pub(super) veh: Vec<f64>,
+    /// [x_v; ẋ_v; ẍ_v] converted for [`VbiStepper::vehicle_state`] (hinged trains only).
+    seed: Vec<f64>,
     /// Modal state ξ, ξ̇, ξ̈ at the current step.
     pub(super) xi: Vec<f64>,
     pub(super) vi: Vec<f64>,
@@ -194,6 +197,7 @@ impl<'a> VbiStepper<'a> {
                 .collect(),
             step: 0,
             veh: zeros(3 * n_v),
+            seed: zeros(if ops.coords.is_identity() { 0 } else { 3 * n_v }),
             xi: zeros(n_m),
             vi: zeros(n_m),
             ai: zeros(n_m),
@@ -234,35 +238,28 @@ impl<'a> VbiStepper<'a> {
     fn initial_state(mut self, train: &VbiTrain) -> Result<Self> {
         let ops = self.ops;
         let (n_v, n_w, n_m) = (ops.n_v, ops.n_w, ops.n_m);
-        // Static equilibrium on rigid track with the irregularity: K_v x_v = P_v − K_vw T η.
-        let mut rhs = ops.gravity_v.clone();
-        let mut e01 = self.eta[..2 * n_w].to_vec();
-        e01[n_w..].fill(0.0);
-        ops.wheelsets_on_vehicle
-            .mul_add_transposed(-1.0, &e01, &mut rhs);
-        let kv = &train.matrices().stiffness_v;
-        let x0 = kv
+        // Static equilibrium on rigid track with the irregularity, in the seed's DOFs:
+        // K_v x_v = P_v − K_vw T η; then M_v ẍ_v = P_t − K_v x_v (ẋ_v = 0, ξ = ξ̇ = 0), where
+        // the −C_vw T η̇ term of Eq. 11 remains. The state is kept in q = T⁻¹ x_v.
+        let m = train.matrices();
+        let eta = DVector::from_column_slice(&self.eta[..n_w]);
+        let eta_dot = DVector::from_column_slice(&self.eta[n_w..2 * n_w]);
+        let rhs = &m.gravity_v - &m.stiffness_vw * &eta;
+        let x0 = m
+            .stiffness_v
             .clone()
             .cholesky()
             .ok_or_else(|| Error::invalid("train", train.name(), "K_v is not positive definite"))?
-            .solve(&DVector::from_column_slice(&rhs));
-        self.veh[..n_v].copy_from_slice(x0.as_slice());
-        // M_v ẍ_v = P_t − K_v x_v (ẋ_v = 0, ξ = ξ̇ = 0): the −C_vw T η̇ term of Eq. 11 remains.
-        let mut f = ops.gravity_v.clone();
-        ops.wheelsets_on_vehicle
-            .mul_add_transposed(-1.0, &self.eta[..2 * n_w], &mut f);
-        let kx = kv * &x0;
-        for i in 0..n_v {
-            f[i] -= kx[i];
-        }
-        let a0 = train
-            .matrices()
+            .solve(&rhs);
+        let f = rhs - &m.damping_vw * &eta_dot - &m.stiffness_v * &x0;
+        let a0 = m
             .mass_v
             .clone()
             .cholesky()
             .ok_or_else(|| Error::invalid("train", train.name(), "M_v is not positive definite"))?
-            .solve(&DVector::from_column_slice(&f));
-        self.veh[2 * n_v..].copy_from_slice(a0.as_slice());
+            .solve(&f);
+        ops.coords.to_hinge(x0.as_slice(), &mut self.veh[..n_v]);
+        ops.coords.to_hinge(a0.as_slice(), &mut self.veh[2 * n_v..]);
         // (I + Φ_aᵀ M_w Φ_a) ξ̈ = Φ_aᵀ [P_b − K_vwᵀ x_v]_a (ξ = ξ̇ = 0, ẋ_v = 0).
         let p = self.dofs.len();
         if p > 0 {
@@ -581,10 +578,26 @@ impl<'a> VbiStepper<'a> {
         self.step
     }
 
-    /// Vehicle DOFs x_v, ẋ_v, ẍ_v at the current step.
-    pub fn vehicle_state(&self) -> (&[f64], &[f64], &[f64]) {
+    /// Vehicle DOFs x_v, ẋ_v, ẍ_v (the seed's, [`VbiTrain::dof_map`]) at the current step.
+    pub fn vehicle_state(&mut self) -> (&[f64], &[f64], &[f64]) {
         let n = self.ops.n_v;
-        (&self.veh[..n], &self.veh[n..2 * n], &self.veh[2 * n..])
+        let coords = &self.ops.coords;
+        let state = if coords.is_identity() {
+            &self.veh
+        } else {
+            for k in 0..3 {
+                let span = k * n..(k + 1) * n;
+                coords.to_seed(&self.veh[span.clone()], &mut self.seed[span]);
+            }
+            &self.seed
+        };
+        (&state[..n], &state[n..2 * n], &state[2 * n..])
+    }
+
+    /// q̈ (x_v = T q, [`CoupledOperators::coordinates`]) at the current step: for quantities
+    /// that are expressions in the vehicle DOFs, converted once instead of every step.
+    pub fn hinge_acceleration(&self) -> &[f64] {
+        &self.veh[2 * self.ops.n_v..]
     }
 
     /// Modal coordinates ξ, ξ̇, ξ̈ at the current step.

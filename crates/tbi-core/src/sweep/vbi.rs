@@ -316,8 +316,11 @@ impl<'a> VbiSweep<'a> {
         let (np, nm) = (self.outputs.len(), ops.n_m);
         let map = train.dof_map();
         let bodies = train.car_bodies();
-        let expressions: Vec<Vec<(usize, f64)>> =
-            bodies.iter().map(|&b| map.bounce_expression(b)).collect();
+        // Car-body heights in the stepper's coordinates (q̈ is at hand every step).
+        let expressions: Vec<Vec<(usize, f64)>> = bodies
+            .iter()
+            .map(|&b| ops.coordinates().bounce_expression(map, b))
+            .collect();
         let n_wheels = 2 * train.n_wheelsets();
         let static_loads: Vec<f64> = train
             .static_wheel_loads(self.opts.half_gauge)
@@ -352,7 +355,7 @@ impl<'a> VbiSweep<'a> {
             }
             stepper.wheel_forces(&mut forces);
             let (xi, ai) = stepper.modal_state();
-            let acc_v = stepper.vehicle_acceleration();
+            let acc_v = stepper.hinge_acceleration();
             let mut live = [false; LANES];
             for (l, (_, plan)) in planned.iter().enumerate() {
                 live[l] = n < plan.n_steps && stepper.lane_error(l).is_none();
