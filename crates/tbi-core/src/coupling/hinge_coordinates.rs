@@ -606,4 +606,61 @@ mod tests {
             }
         }
     }
+
+    /// The public accessors return the seed's x_v: `VbiStepper::vehicle_state` of a run in
+    /// q against the same run in the seed's DOFs, and `LaneStepper::vehicle_acceleration` of
+    /// a one-run batch against the single run, after 1500 steps (HSLM-A10 on the bridge),
+    /// to 1e-6 of the largest value (the round-off spread of ẍ_v, see above).
+    #[test]
+    fn the_steppers_report_the_seed_vehicle_dofs() {
+        use crate::coupling::lanes::{LaneRun, LaneStepper};
+        use crate::coupling::passage::plan_run;
+        use crate::coupling::{CoupledOperators, VbiStepper};
+        let (bridge, outputs) = span();
+        let tr = train("HSLM-A10");
+        let profile = IrregularityProfile::zero();
+        let opts = VbiOptions::default();
+        let plan = plan_run(
+            &bridge,
+            &tr,
+            Track::new(0, 1),
+            80.0,
+            &outputs,
+            &profile,
+            &opts,
+        )
+        .unwrap();
+        let ops = CoupledOperators::new(&tr, &bridge, plan.newmark).unwrap();
+        assert!(!ops.coordinates().is_identity());
+        let identity = HingeCoordinates::identity(tr.n_vehicle_dofs());
+        let seed_ops =
+            CoupledOperators::in_coordinates(&tr, &bridge, plan.newmark, identity).unwrap();
+        let mut q = VbiStepper::new(&ops, &tr, plan.geo, &profile).unwrap();
+        let mut x = VbiStepper::new(&seed_ops, &tr, plan.geo, &profile).unwrap();
+        let runs = [LaneRun {
+            geo: plan.geo,
+            profile: &profile,
+        }];
+        let mut lanes = LaneStepper::new(&ops, &tr, &runs).unwrap();
+        for _ in 0..1500 {
+            q.advance().unwrap();
+            x.advance().unwrap();
+            lanes.advance();
+        }
+        let gap = |a: &[f64], b: &[f64]| {
+            let peak = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            a.iter()
+                .zip(b)
+                .map(|(u, v)| (u - v).abs())
+                .fold(0.0, f64::max)
+                / peak
+        };
+        let (xq, vq, aq) = q.vehicle_state();
+        let (xq, vq, aq) = (xq.to_vec(), vq.to_vec(), aq.to_vec());
+        let (xx, vx, ax) = x.vehicle_state();
+        let lane: Vec<f64> = lanes.vehicle_acceleration().iter().map(|v| v[0]).collect();
+        let gaps = [gap(&xq, xx), gap(&vq, vx), gap(&aq, ax), gap(&lane, &aq)];
+        eprintln!("x_v, ẋ_v, ẍ_v in q vs seed, lanes vs single: {gaps:?}");
+        assert!(gaps.iter().all(|g| *g < 1e-6), "{gaps:?}");
+    }
 }
