@@ -34,7 +34,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         bridge.rail_index("track1_rail_left")?,
         bridge.rail_index("track1_rail_right")?,
     );
-    let trains = vec![Arc::new(VbiTrain::from_params(&catalogue_train(&args[3])?)?)];
+    let trains = vec![Arc::new(VbiTrain::from_params(&catalogue_train(
+        &args[3],
+    )?)?)];
     let repeats: usize = args.get(4).map_or(Ok(3), |s| s.parse())?;
     let profiles = vec![Arc::new(IrregularityProfile::zero())];
     let opts = VbiOptions::default();
