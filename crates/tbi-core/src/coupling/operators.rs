@@ -13,6 +13,10 @@
 //! `(D_b + Φᵀ E Φ) ξ = R_b − Φᵀ Aᵀ S_vv⁻¹ R_v` with the constant `E = W − Aᵀ S_vv⁻¹ A`
 //! (n_w × n_w) and `x_v = S_vv⁻¹ R_v − G Φ ξ`, `G = S_vv⁻¹ A` (n_v × n_w). Only the rows of Φ
 //! of the wheelsets on the bridge are non-zero, so per step only those enter.
+//!
+//! Every vehicle block acts on the hinge coordinates q, x_v = T q
+//! ([`super::hinge_coordinates`]; T = I for trains without hinges): M_v, C_v, K_v stand for
+//! Tᵀ(·)T, K_vw, C_vw for Tᵀ(·), P_v for Tᵀ P_v.
 
 use nalgebra::DMatrix;
 

@@ -1,9 +1,10 @@
 //! Sparse Cholesky factor of the constant vehicle matrix S_vv, for the per-step solve.
 //!
-//! S_vv = K_v + a0 M_v + a1 C_v is sparse but not banded: the hinge elimination of seed 002
-//! Eq. 14 couples z and θy of car A₁ and θy of every car with the pitch DOFs and bogie
-//! bounces of all the cars behind it, so a band ordering keeps the whole section dense. A
-//! greedy minimum-degree ordering (eliminate the DOF with the fewest remaining neighbours,
+//! In the seed's DOFs S_vv = K_v + a0 M_v + a1 C_v is sparse but not banded: the hinge
+//! elimination of seed 002 Eq. 14 couples z and θy of car A₁ and θy of every car with the
+//! pitch DOFs and bogie bounces of all the cars behind it. The steppers factor it in hinge
+//! coordinates ([`super::hinge_coordinates`]), where it is banded along a section; the
+//! ordering below serves both. A greedy minimum-degree ordering (eliminate the DOF with the fewest remaining neighbours,
 //! then join its neighbours) pushes those DOFs to the end and keeps the factor small
 //! (HSLM-A10: 87 DOFs, nnz(L) in docs/vbi-coupling.md). The numbers are nalgebra's dense
 //! Cholesky of the permuted matrix; entries outside the elimination pattern are exactly zero
