@@ -13,9 +13,14 @@
 //! `(D_b + Φᵀ E Φ) ξ = R_b − Φᵀ Aᵀ S_vv⁻¹ R_v` with the constant `E = W − Aᵀ S_vv⁻¹ A`
 //! (n_w × n_w) and `x_v = S_vv⁻¹ R_v − G Φ ξ`, `G = S_vv⁻¹ A` (n_v × n_w). Only the rows of Φ
 //! of the wheelsets on the bridge are non-zero, so per step only those enter.
+//!
+//! Every vehicle block acts on the hinge coordinates q, x_v = T q
+//! ([`super::hinge_coordinates`]; T = I for trains without hinges): M_v, C_v, K_v stand for
+//! Tᵀ(·)T, K_vw, C_vw for Tᵀ(·), P_v for Tᵀ P_v.
 
 use nalgebra::DMatrix;
 
+use super::hinge_coordinates::HingeCoordinates;
 use super::newmark::NewmarkConstants;
 use super::sparse::SparseRows;
 use super::sparse_cholesky::SparseCholesky;
@@ -27,6 +32,9 @@ use crate::modal::ModalBridge;
 #[derive(Debug, Clone)]
 pub struct CoupledOperators {
     pub(crate) newmark: NewmarkConstants,
+    /// x_v = T q: every vehicle block below acts on the hinge coordinates q, and the
+    /// steppers' vehicle states are q (converted at their public accessors).
+    pub(crate) coords: HingeCoordinates,
     pub(crate) n_v: usize,
     pub(crate) n_w: usize,
     pub(crate) n_m: usize,
@@ -74,7 +82,24 @@ impl CoupledOperators {
     /// `InvalidParameter` if S_vv or E is not positive definite (cannot happen for a valid
     /// [`VbiTrain`]; reported rather than assumed).
     pub fn new(train: &VbiTrain, bridge: &ModalBridge, newmark: NewmarkConstants) -> Result<Self> {
-        let m = train.matrices();
+        Self::in_coordinates(
+            train,
+            bridge,
+            newmark,
+            HingeCoordinates::new(train.dof_map()),
+        )
+    }
+
+    /// As [`CoupledOperators::new`] with the vehicle blocks in the coordinates `coords`
+    /// (identity: the seed's DOFs, the reference of the tests).
+    pub(crate) fn in_coordinates(
+        train: &VbiTrain,
+        bridge: &ModalBridge,
+        newmark: NewmarkConstants,
+        coords: HingeCoordinates,
+    ) -> Result<Self> {
+        let in_q = coords.vehicle_matrices(train.matrices());
+        let m = &in_q;
         let (n_v, n_w, n_m) = (
             train.n_vehicle_dofs(),
             train.n_wheelset_dofs(),
@@ -112,6 +137,7 @@ impl CoupledOperators {
             .collect();
         Ok(CoupledOperators {
             newmark,
+            coords,
             n_v,
             n_w,
             n_m,
@@ -173,6 +199,11 @@ impl CoupledOperators {
             self.wheelset.nnz(),
             self.s_vv.nnz(),
         ]
+    }
+
+    /// The vehicle coordinates the blocks act on, x_v = T q.
+    pub fn coordinates(&self) -> &HingeCoordinates {
+        &self.coords
     }
 
     /// `out = S_vv⁻¹ r` (sparse triangular solves; `work` has length n_v).
