@@ -28,7 +28,7 @@ use std::sync::Arc;
 use super::lane_kernels::{self as lk, Lanes, LANES, ZERO};
 use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
-use super::rail_table::{bounce_row_lane, wheelset_rows_lane, RailPairTable, RailTable};
+use super::rail_table::{wheelset_rows_lanes, RailPairTable, RailPoint, RailTable};
 use super::stepper::{contact_dofs, wheelset_irregularity, wheelsets_on, RunGeometry, VbiStepper};
 use super::vbi_train::VbiTrain;
 use crate::error::{Error, Result};
@@ -46,6 +46,8 @@ struct Lane<'a> {
     profile: &'a IrregularityProfile,
     irregular: bool,
     cursors: Vec<[usize; 2]>,
+    /// Where each wheelset on the bridge is on the right and left rail (contact order).
+    points: Vec<[Option<RailPoint>; 2]>,
     active: (usize, usize),
     dofs: Vec<usize>,
     e_inv: Arc<Vec<f64>>,
@@ -157,6 +159,7 @@ impl<'a> LaneStepper<'a> {
                     profile: r.profile,
                     irregular: !matches!(r.profile.metadata(), ProfileMetadata::Zero),
                     cursors: vec![[0, 0]; n_ws],
+                    points: Vec::with_capacity(n_ws),
                     active: (0, 0),
                     dofs: Vec::with_capacity(p_cap),
                     e_inv: Arc::new(Vec::new()),
@@ -276,10 +279,10 @@ impl<'a> LaneStepper<'a> {
         &self.veh[2 * self.ops.n_v..]
     }
 
-    /// Φ_a, the lane's wheelsets on the bridge and its T η, T η̇, T η̈ at step `n`.
+    /// The lane's wheelsets on the bridge, where they are on the rails (for Φ_a) and its
+    /// T η, T η̇, T η̈ at step `n`.
     #[inline(always)]
     fn locate(&mut self, l: usize, n: usize) -> Result<()> {
-        let n_m = self.ops.n_m;
         let n_w = self.ops.n_w;
         let lane = &mut self.lanes[l];
         let front = lane.geo.front_at_start + lane.geo.speed * (n as f64 * self.ops.newmark.h);
@@ -304,27 +307,17 @@ impl<'a> LaneStepper<'a> {
             self.pad_stale = true;
         }
         let inv_lv = 0.5 / lane.geo.half_gauge;
-        for (i, k) in (first..last).enumerate() {
+        lane.points.clear();
+        for k in first..last {
             let x = front - self.distances[k];
             let [cr, cl] = &mut lane.cursors[k];
-            if self.single_rail {
-                let at = self.right.locate(x, cr);
-                bounce_row_lane(&self.right, at, &mut self.phi[i * n_m..(i + 1) * n_m], l);
-            } else if let Some(pair) = &self.pair {
-                let at = self.right.locate(x, cr);
-                pair.rows_lane(at, inv_lv, &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m], l);
+            let at_r = self.right.locate(x, cr);
+            let at_l = if self.single_rail || self.pair.is_some() {
+                None
             } else {
-                let (at_r, at_l) = (self.right.locate(x, cr), self.left.locate(x, cl));
-                wheelset_rows_lane(
-                    &self.right,
-                    at_r,
-                    &self.left,
-                    at_l,
-                    inv_lv,
-                    &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m],
-                    l,
-                );
-            }
+                self.left.locate(x, cl)
+            };
+            lane.points.push([at_r, at_l]);
         }
         if lane.irregular {
             for (k, &[dz, dr]) in self.wheelset_dofs.iter().enumerate() {
@@ -339,29 +332,23 @@ impl<'a> LaneStepper<'a> {
         Ok(())
     }
 
-    /// Sets the batch's contact-row count p, zeroes each lane's rows past its own count and
-    /// rebuilds the padded E_aa⁻¹ when a set of wheelsets or p has changed.
+    /// Writes Φ_a of every lane (zero rows past a lane's own count) and, when a set of
+    /// wheelsets has changed, the batch's contact-row count p, the union of the lanes'
+    /// contact rows and the padded E_aa⁻¹.
+    #[inline(always)]
     fn pad_rows(&mut self) {
-        let n_m = self.ops.n_m;
+        self.fill_phi();
+        if !self.pad_stale {
+            return;
+        }
         let p = self.lanes.iter().map(|l| l.dofs.len()).max().unwrap_or(0);
+        self.p = p;
         self.union_dofs.clear();
         for lane in &self.lanes {
             self.union_dofs.extend_from_slice(&lane.dofs);
         }
         self.union_dofs.sort_unstable();
         self.union_dofs.dedup();
-        if p != self.p {
-            self.p = p;
-            self.pad_stale = true;
-        }
-        for (l, lane) in self.lanes.iter().enumerate() {
-            for v in &mut self.phi[lane.dofs.len() * n_m..p * n_m] {
-                v[l] = 0.0;
-            }
-        }
-        if !self.pad_stale {
-            return;
-        }
         self.pad_stale = false;
         self.e_pad.clear();
         self.e_pad.resize(p * p, ZERO);
@@ -378,6 +365,37 @@ impl<'a> LaneStepper<'a> {
                         0.0
                     };
                 }
+            }
+        }
+    }
+
+    /// Φ_a of every lane from the points of its wheelsets, one contact slot (a wheelset's z and
+    /// θx rows, or its z row on one rail line) of all lanes at a time; a lane with fewer
+    /// wheelsets on the bridge gets zero rows up to the batch's p.
+    #[inline(always)]
+    fn fill_phi(&mut self) {
+        let n_m = self.ops.n_m;
+        let slots = self.lanes.iter().map(|l| l.points.len()).max().unwrap_or(0);
+        let inv_lv: Lanes = std::array::from_fn(|l| 0.5 / self.lanes[l].geo.half_gauge);
+        for i in 0..slots {
+            let at = |side: usize| -> [Option<RailPoint>; LANES] {
+                std::array::from_fn(|l| self.lanes[l].points.get(i).and_then(|p| p[side]))
+            };
+            let at_r = at(0);
+            if self.single_rail {
+                self.right
+                    .shape_lanes(&at_r, &mut self.phi[i * n_m..(i + 1) * n_m]);
+            } else if let Some(pair) = &self.pair {
+                pair.rows_lanes(&at_r, inv_lv, &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m]);
+            } else {
+                wheelset_rows_lanes(
+                    &self.right,
+                    &at_r,
+                    &self.left,
+                    &at(1),
+                    inv_lv,
+                    &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m],
+                );
             }
         }
     }

@@ -10,7 +10,7 @@
 //! ([`RailLine::shape_at`], [`RailLine::slope_at`] at the nodes return them exactly), so the
 //! shapes equal `RailLine::shape_at` (tested).
 
-use super::lane_kernels::Lanes;
+use super::lane_kernels::{madd, Lanes, LANES, ZERO};
 use crate::modal::RailLine;
 
 /// Nodal values and slopes of one rail line, `[node][value | slope][mode]`.
@@ -147,84 +147,77 @@ pub fn bounce_row(
     }
 }
 
-/// Four consecutive entries of a slice, as one vector.
+/// `a ⊙ b`.
 #[inline(always)]
-fn quad(v: &[f64], j: usize) -> [f64; 4] {
-    v[j..j + 4].try_into().expect("four entries")
-}
-
-/// Hermite combination Σ_k w_k b_k[j..j + 4].
-#[inline(always)]
-fn hermite4(w: &[f64; 4], b: &[&[f64]; 4], j: usize) -> [f64; 4] {
-    let (b0, b1, b2, b3) = (quad(b[0], j), quad(b[1], j), quad(b[2], j), quad(b[3], j));
-    let (w0, w1, w2, w3) = (w[0], w[1], w[2], w[3]);
-    let mut out = [0.0; 4];
-    for k in 0..4 {
-        out[k] = w0 * b0[k] + w1 * b1[k] + w2 * b2[k] + w3 * b3[k];
+fn mul(a: Lanes, b: Lanes) -> Lanes {
+    let mut r = a;
+    for l in 0..LANES {
+        r[l] *= b[l];
     }
-    out
+    r
 }
 
-/// The two Φ rows of a wheelset, as [`wheelset_rows`] (same arithmetic, no scaled copy),
-/// written into lane `lane` of `rows`: z row at `rows[..n_m]`, θx row at `rows[n_m..2 n_m]`.
-/// Four modes at a time through local vectors, so that the arithmetic vectorises although
-/// the stores are strided.
+impl RailTable {
+    /// ψ_j at each lane's own point (`at[l]`, zero for `None`), for every mode: `out[j][l]`.
+    /// The four lanes' nodal values are gathered into one vector per mode, so the Hermite
+    /// combination and the stores are whole lane vectors. Per lane the arithmetic is that of
+    /// [`RailTable::shape`] (the same products summed in the same order).
+    #[inline(always)]
+    pub fn shape_lanes(&self, at: &[Option<RailPoint>; LANES], out: &mut [Lanes]) {
+        let nm = self.n_modes;
+        let out = &mut out[..nm];
+        let mut w = [ZERO; 4];
+        let mut base = [0usize; LANES];
+        let mut live = [false; LANES];
+        for (l, p) in at.iter().enumerate() {
+            if let Some(p) = p {
+                for k in 0..4 {
+                    w[k][l] = p.w[k];
+                }
+                base[l] = 2 * p.segment * nm;
+                live[l] = true;
+            }
+        }
+        // Segment i's basis (value_i, slope_i, value_{i+1}, slope_{i+1}) is the 4 n_m values
+        // from 2 i n_m on (RailTable::basis).
+        let data = &self.data;
+        let block: [&[f64]; LANES] = std::array::from_fn(|l| &data[base[l]..base[l] + 4 * nm]);
+        for (j, o) in out.iter_mut().enumerate() {
+            let b = |k: usize| -> Lanes { std::array::from_fn(|l| block[l][k * nm + j]) };
+            let mut v = mul(w[0], b(0));
+            v = madd(v, w[1], b(1));
+            v = madd(v, w[2], b(2));
+            v = madd(v, w[3], b(3));
+            for l in 0..LANES {
+                v[l] = if live[l] { v[l] } else { 0.0 };
+            }
+            *o = v;
+        }
+    }
+}
+
+/// The two Φ rows of one contact slot of every lane, as [`wheelset_rows`] per lane (same
+/// arithmetic, no scaled copy): z row ½(ψ_r + ψ_l) into `rows[..n_m]`, θx row
+/// (ψ_l − ψ_r)/l_v into `rows[n_m..2 n_m]`; zero for a lane without a wheelset there.
 #[inline(always)]
-pub fn wheelset_rows_lane(
+pub fn wheelset_rows_lanes(
     right: &RailTable,
-    right_at: Option<RailPoint>,
+    right_at: &[Option<RailPoint>; LANES],
     left: &RailTable,
-    left_at: Option<RailPoint>,
-    inv_lv: f64,
+    left_at: &[Option<RailPoint>; LANES],
+    inv_lv: Lanes,
     rows: &mut [Lanes],
-    lane: usize,
 ) {
     let nm = right.n_modes;
-    let zero = [0.0; 4];
-    let (wr, sr) = right_at.map_or((zero, 0), |p| (p.w, p.segment));
-    let (wl, sl) = left_at.map_or((zero, 0), |p| (p.w, p.segment));
-    let (br, bl) = (right.basis(sr), left.basis(sl));
     let (z, t) = rows[..2 * nm].split_at_mut(nm);
-    let mut j = 0;
-    while j + 4 <= nm {
-        let (r, l) = (hermite4(&wr, &br, j), hermite4(&wl, &bl, j));
-        for k in 0..4 {
-            z[j + k][lane] = 0.5 * (r[k] + l[k]);
-            t[j + k][lane] = (l[k] - r[k]) * inv_lv;
+    right.shape_lanes(right_at, z);
+    left.shape_lanes(left_at, t);
+    for (zj, tj) in z.iter_mut().zip(t.iter_mut()) {
+        let (r, l) = (*zj, *tj);
+        for k in 0..LANES {
+            zj[k] = 0.5 * (r[k] + l[k]);
+            tj[k] = (l[k] - r[k]) * inv_lv[k];
         }
-        j += 4;
-    }
-    for j in j..nm {
-        let r = wr[0] * br[0][j] + wr[1] * br[1][j] + wr[2] * br[2][j] + wr[3] * br[3][j];
-        let l = wl[0] * bl[0][j] + wl[1] * bl[1][j] + wl[2] * bl[2][j] + wl[3] * bl[3][j];
-        z[j][lane] = 0.5 * (r + l);
-        t[j][lane] = (l - r) * inv_lv;
-    }
-}
-
-/// The z row of Φ on a track whose two rails are one rail line, as [`bounce_row`] (no
-/// scaled copy), written into lane `lane` of `row` (n_m).
-#[inline(always)]
-pub fn bounce_row_lane(rail: &RailTable, at: Option<RailPoint>, row: &mut [Lanes], lane: usize) {
-    let nm = rail.n_modes;
-    let row = &mut row[..nm];
-    let Some(p) = at else {
-        for v in row.iter_mut() {
-            v[lane] = 0.0;
-        }
-        return;
-    };
-    let b = rail.basis(p.segment);
-    let mut j = 0;
-    while j + 4 <= nm {
-        let v = hermite4(&p.w, &b, j);
-        for k in 0..4 {
-            row[j + k][lane] = v[k];
-        }
-        j += 4;
-    }
-    for j in j..nm {
-        row[j][lane] = p.w[0] * b[0][j] + p.w[1] * b[1][j] + p.w[2] * b[2][j] + p.w[3] * b[3][j];
     }
 }
 
@@ -283,32 +276,16 @@ impl RailPairTable {
         }
     }
 
-    /// [`RailPairTable::rows`] without the scaled copy, written into lane `lane` of `rows`.
+    /// [`RailPairTable::rows`] without the scaled copy, for one contact slot of every lane
+    /// (`at[l]`, zero rows for `None`): z row into `rows[..n_m]`, θx row into `rows[n_m..]`.
     #[inline(always)]
-    pub fn rows_lane(&self, at: Option<RailPoint>, inv_lv: f64, rows: &mut [Lanes], lane: usize) {
+    pub fn rows_lanes(&self, at: &[Option<RailPoint>; LANES], inv_lv: Lanes, rows: &mut [Lanes]) {
         let nm = self.half_sum.n_modes;
         let (z, t) = rows[..2 * nm].split_at_mut(nm);
-        let Some(p) = at else {
-            for v in z.iter_mut().chain(t.iter_mut()) {
-                v[lane] = 0.0;
-            }
-            return;
-        };
-        let (bs, bd) = (self.half_sum.basis(p.segment), self.diff.basis(p.segment));
-        let mut j = 0;
-        while j + 4 <= nm {
-            let (vz, vt) = (hermite4(&p.w, &bs, j), hermite4(&p.w, &bd, j));
-            for k in 0..4 {
-                z[j + k][lane] = vz[k];
-                t[j + k][lane] = vt[k] * inv_lv;
-            }
-            j += 4;
-        }
-        for j in j..nm {
-            let w = &p.w;
-            z[j][lane] = w[0] * bs[0][j] + w[1] * bs[1][j] + w[2] * bs[2][j] + w[3] * bs[3][j];
-            let d = w[0] * bd[0][j] + w[1] * bd[1][j] + w[2] * bd[2][j] + w[3] * bd[3][j];
-            t[j][lane] = d * inv_lv;
+        self.half_sum.shape_lanes(at, z);
+        self.diff.shape_lanes(at, t);
+        for tj in t.iter_mut() {
+            *tj = mul(*tj, inv_lv);
         }
     }
 }
@@ -317,10 +294,10 @@ impl RailPairTable {
 mod tests {
     use super::*;
 
-    /// The lane writers give the same rows as the single-run functions.
+    /// The lane writers give each lane the rows of the single-run functions at its own point,
+    /// and zero rows to a lane without a wheelset in the slot.
     #[test]
     fn lane_rows_equal_the_single_run_rows() {
-        use super::super::lane_kernels::ZERO;
         let x = vec![0.0, 0.4, 1.1, 1.5, 2.5, 3.0];
         let nm = 6;
         let shape = |x: f64, j: usize| ((j + 1) as f64 * x).sin() + 0.1 * j as f64;
@@ -332,38 +309,53 @@ mod tests {
         let left_values: Vec<f64> = values.iter().map(|v| 0.7 * v - 0.05).collect();
         let left = RailLine::new("l", x, left_values, None, nm).unwrap();
         let (tr, tl) = (RailTable::new(&right), RailTable::new(&left));
+        let pair = RailPairTable::new(&tr, &tl).expect("same nodes");
         let d_inv = vec![1.0; nm];
-        for (lane, pos) in [(0, 0.2), (3, 1.3), (1, 2.9), (2, 5.0)] {
-            let (mut cr, mut cl) = (0, 0);
-            let (at_r, at_l) = (tr.locate(pos, &mut cr), tl.locate(pos, &mut cl));
+        // Lane 3 has no wheelset in the slot; lane 1 is past the end of the rails.
+        let pos = [Some(0.2), Some(2.9), Some(1.3), None];
+        let locate = |t: &RailTable| -> [Option<RailPoint>; LANES] {
+            std::array::from_fn(|l| {
+                pos[l].and_then(|x| t.locate(if l == 1 { x + 2.5 } else { x }, &mut 0))
+            })
+        };
+        let (at_r, at_l) = (locate(&tr), locate(&tl));
+        let inv_lv = [0.7, 0.7, 0.5, 0.7];
+        let mut rows_l = vec![ZERO; 2 * nm];
+        wheelset_rows_lanes(&tr, &at_r, &tl, &at_l, inv_lv, &mut rows_l);
+        let mut bounce_l = vec![ZERO; nm];
+        tr.shape_lanes(&at_r, &mut bounce_l);
+        let mut pair_l = vec![ZERO; 2 * nm];
+        pair.rows_lanes(&at_r, inv_lv, &mut pair_l);
+        for l in 0..LANES {
             let (mut rows, mut scaled) = (vec![0.0; 2 * nm], vec![0.0; 2 * nm]);
-            wheelset_rows(&tr, at_r, &tl, at_l, 0.7, &d_inv, &mut rows, &mut scaled);
-            let mut lanes = vec![ZERO; 2 * nm];
-            wheelset_rows_lane(&tr, at_r, &tl, at_l, 0.7, &mut lanes, lane);
+            wheelset_rows(
+                &tr,
+                at_r[l],
+                &tl,
+                at_l[l],
+                inv_lv[l],
+                &d_inv,
+                &mut rows,
+                &mut scaled,
+            );
             let mut bounce = vec![0.0; nm];
-            bounce_row(&tr, at_r, &d_inv, &mut bounce, &mut scaled);
-            let mut bounce_lanes = vec![ZERO; nm];
-            bounce_row_lane(&tr, at_r, &mut bounce_lanes, lane);
+            bounce_row(&tr, at_r[l], &d_inv, &mut bounce, &mut scaled);
+            let (mut prow, mut pscaled) = (vec![0.0; 2 * nm], vec![0.0; 2 * nm]);
+            pair.rows(at_r[l], inv_lv[l], &d_inv, &mut prow, &mut pscaled);
             for j in 0..2 * nm {
-                assert_eq!(lanes[j][lane], rows[j], "x = {pos}, row entry {j}");
+                assert_eq!(rows_l[j][l], rows[j], "lane {l}, row entry {j}");
+                assert_eq!(pair_l[j][l], prow[j], "lane {l}, pair row entry {j}");
+                // The half-sum and difference tables give the same rows (rounding apart).
+                assert!((prow[j] - rows[j]).abs() <= 1e-15, "lane {l}, entry {j}");
             }
             for j in 0..nm {
-                assert_eq!(bounce_lanes[j][lane], bounce[j]);
+                assert_eq!(bounce_l[j][l], bounce[j]);
             }
-            // The same rows from the half-sum and difference tables (rounding apart).
-            let pair = RailPairTable::new(&tr, &tl).expect("same nodes");
-            let (mut prow, mut pscaled) = (vec![0.0; 2 * nm], vec![0.0; 2 * nm]);
-            pair.rows(at_r, 0.7, &d_inv, &mut prow, &mut pscaled);
-            let mut plane = vec![ZERO; 2 * nm];
-            pair.rows_lane(at_r, 0.7, &mut plane, lane);
-            for j in 0..2 * nm {
-                assert!(
-                    (prow[j] - rows[j]).abs() <= 1e-15,
-                    "x = {pos}, pair row entry {j}"
-                );
-                assert_eq!(plane[j][lane], prow[j]);
+            if at_r[l].is_none() {
+                assert!(rows_l.iter().chain(&pair_l).all(|v| v[l] == 0.0));
             }
         }
+        assert!(at_r[1].is_none() && at_r[3].is_none() && at_r[0].is_some());
     }
 
     #[test]
