@@ -80,6 +80,8 @@ pub struct LaneStepper<'a> {
     p: usize,
     /// Φ_a rows as columns (n_m × p per lane, zero rows past the lane's own count).
     phi: Vec<Lanes>,
+    /// One row per lane (4 n_m), for forming Φ rows.
+    row_scratch: Vec<f64>,
     /// The x_w DOFs that are contact rows of any lane (the rows the contact loads need).
     union_dofs: Vec<usize>,
     /// E_aa⁻¹ of each lane padded with an identity block to p × p; the Woodbury matrix and
@@ -186,6 +188,7 @@ impl<'a> LaneStepper<'a> {
             eta: zeros(3 * n_w),
             p: 0,
             phi: zeros(p_cap * n_m),
+            row_scratch: vec![0.0; LANES * n_m],
             union_dofs: Vec::with_capacity(LANES * p_cap),
             e_pad: Vec::new(),
             pad_stale: true,
@@ -383,10 +386,18 @@ impl<'a> LaneStepper<'a> {
             };
             let at_r = at(0);
             if self.single_rail {
-                self.right
-                    .shape_lanes(&at_r, &mut self.phi[i * n_m..(i + 1) * n_m]);
+                self.right.shape_lanes(
+                    &at_r,
+                    &mut self.row_scratch,
+                    &mut self.phi[i * n_m..(i + 1) * n_m],
+                );
             } else if let Some(pair) = &self.pair {
-                pair.rows_lanes(&at_r, inv_lv, &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m]);
+                pair.rows_lanes(
+                    &at_r,
+                    inv_lv,
+                    &mut self.row_scratch,
+                    &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m],
+                );
             } else {
                 wheelset_rows_lanes(
                     &self.right,
@@ -394,6 +405,7 @@ impl<'a> LaneStepper<'a> {
                     &self.left,
                     &at(1),
                     inv_lv,
+                    &mut self.row_scratch,
                     &mut self.phi[2 * i * n_m..(2 * i + 2) * n_m],
                 );
             }

@@ -10,7 +10,7 @@
 //! ([`RailLine::shape_at`], [`RailLine::slope_at`] at the nodes return them exactly), so the
 //! shapes equal `RailLine::shape_at` (tested).
 
-use super::lane_kernels::{madd, Lanes, LANES, ZERO};
+use super::lane_kernels::{Lanes, LANES};
 use crate::modal::RailLine;
 
 /// Nodal values and slopes of one rail line, `[node][value | slope][mode]`.
@@ -83,6 +83,7 @@ impl RailTable {
     }
 
     /// ψ_j at `point` of every mode (zeros for `None`).
+    #[inline(always)]
     pub fn shape(&self, point: Option<RailPoint>, out: &mut [f64]) {
         let out = &mut out[..self.n_modes];
         match point {
@@ -159,39 +160,26 @@ fn mul(a: Lanes, b: Lanes) -> Lanes {
 
 impl RailTable {
     /// ψ_j at each lane's own point (`at[l]`, zero for `None`), for every mode: `out[j][l]`.
-    /// The four lanes' nodal values are gathered into one vector per mode, so the Hermite
-    /// combination and the stores are whole lane vectors. Per lane the arithmetic is that of
-    /// [`RailTable::shape`] (the same products summed in the same order).
+    /// Each lane's row is formed as [`RailTable::shape`] forms it (contiguous over the modes,
+    /// so it vectorises; the same arithmetic) into `scratch` (4 n_m), then the four rows are
+    /// interleaved into lane vectors (whole-vector stores).
     #[inline(always)]
-    pub fn shape_lanes(&self, at: &[Option<RailPoint>; LANES], out: &mut [Lanes]) {
+    pub fn shape_lanes(
+        &self,
+        at: &[Option<RailPoint>; LANES],
+        scratch: &mut [f64],
+        out: &mut [Lanes],
+    ) {
         let nm = self.n_modes;
-        let out = &mut out[..nm];
-        let mut w = [ZERO; 4];
-        let mut base = [0usize; LANES];
-        let mut live = [false; LANES];
-        for (l, p) in at.iter().enumerate() {
-            if let Some(p) = p {
-                for k in 0..4 {
-                    w[k][l] = p.w[k];
-                }
-                base[l] = 2 * p.segment * nm;
-                live[l] = true;
-            }
+        let (out, scratch) = (&mut out[..nm], &mut scratch[..LANES * nm]);
+        for (p, row) in at.iter().zip(scratch.chunks_exact_mut(nm)) {
+            self.shape(*p, row);
         }
-        // Segment i's basis (value_i, slope_i, value_{i+1}, slope_{i+1}) is the 4 n_m values
-        // from 2 i n_m on (RailTable::basis).
-        let data = &self.data;
-        let block: [&[f64]; LANES] = std::array::from_fn(|l| &data[base[l]..base[l] + 4 * nm]);
+        let (s0, rest) = scratch.split_at(nm);
+        let (s1, rest) = rest.split_at(nm);
+        let (s2, s3) = rest.split_at(nm);
         for (j, o) in out.iter_mut().enumerate() {
-            let b = |k: usize| -> Lanes { std::array::from_fn(|l| block[l][k * nm + j]) };
-            let mut v = mul(w[0], b(0));
-            v = madd(v, w[1], b(1));
-            v = madd(v, w[2], b(2));
-            v = madd(v, w[3], b(3));
-            for l in 0..LANES {
-                v[l] = if live[l] { v[l] } else { 0.0 };
-            }
-            *o = v;
+            *o = [s0[j], s1[j], s2[j], s3[j]];
         }
     }
 }
@@ -206,12 +194,13 @@ pub fn wheelset_rows_lanes(
     left: &RailTable,
     left_at: &[Option<RailPoint>; LANES],
     inv_lv: Lanes,
+    scratch: &mut [f64],
     rows: &mut [Lanes],
 ) {
     let nm = right.n_modes;
     let (z, t) = rows[..2 * nm].split_at_mut(nm);
-    right.shape_lanes(right_at, z);
-    left.shape_lanes(left_at, t);
+    right.shape_lanes(right_at, scratch, z);
+    left.shape_lanes(left_at, scratch, t);
     for (zj, tj) in z.iter_mut().zip(t.iter_mut()) {
         let (r, l) = (*zj, *tj);
         for k in 0..LANES {
@@ -279,11 +268,17 @@ impl RailPairTable {
     /// [`RailPairTable::rows`] without the scaled copy, for one contact slot of every lane
     /// (`at[l]`, zero rows for `None`): z row into `rows[..n_m]`, θx row into `rows[n_m..]`.
     #[inline(always)]
-    pub fn rows_lanes(&self, at: &[Option<RailPoint>; LANES], inv_lv: Lanes, rows: &mut [Lanes]) {
+    pub fn rows_lanes(
+        &self,
+        at: &[Option<RailPoint>; LANES],
+        inv_lv: Lanes,
+        scratch: &mut [f64],
+        rows: &mut [Lanes],
+    ) {
         let nm = self.half_sum.n_modes;
         let (z, t) = rows[..2 * nm].split_at_mut(nm);
-        self.half_sum.shape_lanes(at, z);
-        self.diff.shape_lanes(at, t);
+        self.half_sum.shape_lanes(at, scratch, z);
+        self.diff.shape_lanes(at, scratch, t);
         for tj in t.iter_mut() {
             *tj = mul(*tj, inv_lv);
         }
@@ -292,6 +287,7 @@ impl RailPairTable {
 
 #[cfg(test)]
 mod tests {
+    use super::super::lane_kernels::ZERO;
     use super::*;
 
     /// The lane writers give each lane the rows of the single-run functions at its own point,
@@ -321,11 +317,12 @@ mod tests {
         let (at_r, at_l) = (locate(&tr), locate(&tl));
         let inv_lv = [0.7, 0.7, 0.5, 0.7];
         let mut rows_l = vec![ZERO; 2 * nm];
-        wheelset_rows_lanes(&tr, &at_r, &tl, &at_l, inv_lv, &mut rows_l);
+        let mut scratch = vec![0.0; LANES * nm];
+        wheelset_rows_lanes(&tr, &at_r, &tl, &at_l, inv_lv, &mut scratch, &mut rows_l);
         let mut bounce_l = vec![ZERO; nm];
-        tr.shape_lanes(&at_r, &mut bounce_l);
+        tr.shape_lanes(&at_r, &mut scratch, &mut bounce_l);
         let mut pair_l = vec![ZERO; 2 * nm];
-        pair.rows_lanes(&at_r, inv_lv, &mut pair_l);
+        pair.rows_lanes(&at_r, inv_lv, &mut scratch, &mut pair_l);
         for l in 0..LANES {
             let (mut rows, mut scaled) = (vec![0.0; 2 * nm], vec![0.0; 2 * nm]);
             wheelset_rows(
