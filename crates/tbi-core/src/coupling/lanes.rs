@@ -673,13 +673,15 @@ impl<'a> LaneStepper<'a> {
                 self.xw[c] = ZERO;
             }
         }
+        let lever: Lanes = std::array::from_fn(|l| 0.5 / self.lanes[l].geo.half_gauge);
         for (k, &[dz, dr]) in self.wheelset_dofs.iter().enumerate() {
             let (fz, mx) = (self.force[dz], self.force[dr]);
+            let (mut right, mut left) = (ZERO, ZERO);
             for l in 0..LANES {
-                let lever = 0.5 / self.lanes[l].geo.half_gauge;
-                out[2 * k][l] = 0.5 * fz[l] - mx[l] * lever;
-                out[2 * k + 1][l] = 0.5 * fz[l] + mx[l] * lever;
+                right[l] = 0.5 * fz[l] - mx[l] * lever[l];
+                left[l] = 0.5 * fz[l] + mx[l] * lever[l];
             }
+            (out[2 * k], out[2 * k + 1]) = (right, left);
         }
     }
 }

@@ -380,11 +380,11 @@ impl<'a> VbiSweep<'a> {
                 }
             }
             for ((lo, hi), f) in force_min.iter_mut().zip(&mut force_max).zip(&forces) {
+                // Selects rather than f64::min/max (whose NaN rules keep them scalar): a NaN
+                // force fails its lane anyway (check_finite).
                 for l in 0..LANES {
-                    if live[l] {
-                        lo[l] = lo[l].min(f[l]);
-                        hi[l] = hi[l].max(f[l]);
-                    }
+                    lo[l] = if live[l] && f[l] < lo[l] { f[l] } else { lo[l] };
+                    hi[l] = if live[l] && f[l] > hi[l] { f[l] } else { hi[l] };
                 }
             }
             let mut ended = [false; LANES];
