@@ -96,7 +96,7 @@ fn gram_generic(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [
 
 /// In-place Cholesky factor `Z = L Lᵀ` of a small symmetric positive definite p × p matrix
 /// (column-major = row-major by symmetry; row i of the lower triangle becomes row i of L and
-/// `inv_diag[k]` = 1/L_kk; the strict upper triangle is overwritten with scratch). Right-looking:
+/// `inv_diag[k]` = 1/L_kk; the strict upper triangle is left as it was). Right-looking:
 /// after each pivot the trailing rows take one rank-1 update, independent multiply-adds over
 /// contiguous memory, so only the p square roots are on the critical path (a row-by-row form
 /// chains every entry to the one before it). `col` (p) is scratch. `false` if Z is not

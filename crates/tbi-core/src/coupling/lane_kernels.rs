@@ -74,6 +74,16 @@ fn dot4(rows: [&[Lanes]; 4], v: &[Lanes], init: [Lanes; 4]) -> [Lanes; 4] {
     [add(a0, b0), add(a1, b1), add(a2, b2), add(a3, b3)]
 }
 
+/// `a ⊙ b`.
+#[inline(always)]
+pub fn mul(a: Lanes, b: Lanes) -> Lanes {
+    let mut r = a;
+    for l in 0..LANES {
+        r[l] *= b[l];
+    }
+    r
+}
+
 /// `a + b`.
 #[inline(always)]
 fn add(a: Lanes, b: Lanes) -> Lanes {

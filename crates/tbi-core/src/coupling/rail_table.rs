@@ -10,7 +10,7 @@
 //! ([`RailLine::shape_at`], [`RailLine::slope_at`] at the nodes return them exactly), so the
 //! shapes equal `RailLine::shape_at` (tested).
 
-use super::lane_kernels::{Lanes, LANES};
+use super::lane_kernels::{mul, Lanes, LANES};
 use crate::modal::RailLine;
 
 /// Nodal values and slopes of one rail line, `[node][value | slope][mode]`.
@@ -146,16 +146,6 @@ pub fn bounce_row(
     for j in 0..nm {
         scaled[j] = row[j] * d_inv[j];
     }
-}
-
-/// `a ⊙ b`.
-#[inline(always)]
-fn mul(a: Lanes, b: Lanes) -> Lanes {
-    let mut r = a;
-    for l in 0..LANES {
-        r[l] *= b[l];
-    }
-    r
 }
 
 impl RailTable {
