@@ -6,6 +6,12 @@
 //! enabled, chosen at run time (the way `matrixmultiply` dispatches its GEMM kernels). The
 //! arithmetic is the same in both (four explicit partial sums, no fused multiply-add), so
 //! results do not depend on the machine.
+//!
+//! The blocks are small (p ≈ 10 contact rows, n_m = 25 modes on the benchmark), so loop
+//! overhead, not arithmetic, is what costs: the products take four columns per pass (one
+//! load of the shared vector for four products, four independent sums), and the Cholesky
+//! kernel runs whole 4-wide chunks over a padded row instead of a remainder loop per row.
+//! Blocking changes no sum: every entry is summed in the same order as one column alone.
 
 /// `out[r] = Σ_j cols[r n + j] v[j]` for r < p (p dot products of length n).
 pub fn project(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
@@ -27,21 +33,29 @@ pub fn combine(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], out: 
     combine_generic(cols, n, p, alpha, coef, out)
 }
 
-/// `z[r + p s] = add[r + p s] + Σ_j a[r n + j] b[s n + j]` for r, s < p, written for s ≤ r
-/// and mirrored (z symmetric when `add` is and b = a·diag); column-major p × p slices.
-pub fn gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64]) {
+/// The lower triangle `z[r ps + s] = add[r + p s] + Σ_j a[r n + j] b[s n + j]` for s ≤ r < p,
+/// row-major with row stride `ps` ≥ p + 3 ([`padded_stride`]), and zeros in the three
+/// entries after the diagonal of each row (the padding [`cholesky`] runs over); the rest of
+/// the upper triangle is not written. `add` is p × p (either order: it is symmetric).
+pub fn gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64], ps: usize) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above).
-        return unsafe { gram_avx2(a, b, n, p, add, z) };
+        return unsafe { gram_avx2(a, b, n, p, add, z, ps) };
     }
-    gram_generic(a, b, n, p, add, z)
+    gram_generic(a, b, n, p, add, z, ps)
+}
+
+/// Row stride of the p × p matrices of [`gram`], [`cholesky`] and [`cholesky_solve`]: p + 3,
+/// room for a whole 4-wide chunk starting anywhere up to the diagonal.
+pub const fn padded_stride(p: usize) -> usize {
+    p + 3
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn project_avx2(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
-    project_generic(cols, n, p, v, out)
+    avx2::project(cols, n, p, v, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -59,8 +73,16 @@ unsafe fn combine_avx2(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn gram_avx2(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64]) {
-    gram_generic(a, b, n, p, add, z)
+unsafe fn gram_avx2(
+    a: &[f64],
+    b: &[f64],
+    n: usize,
+    p: usize,
+    add: &[f64],
+    z: &mut [f64],
+    ps: usize,
+) {
+    avx2::gram(a, b, n, p, add, z, ps)
 }
 
 #[inline(always)]
@@ -73,8 +95,24 @@ fn project_generic(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64])
 
 #[inline(always)]
 fn combine_generic(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], out: &mut [f64]) {
-    let out = &mut out[..n];
-    for (&c, col) in coef[..p].iter().zip(cols.chunks_exact(n)) {
+    let (out, cols, coef) = (&mut out[..n], &cols[..n * p], &coef[..p]);
+    let mut blocks = cols.chunks_exact(4 * n);
+    let mut coefs = coef.chunks_exact(4);
+    for (block, c) in (&mut blocks).zip(&mut coefs) {
+        let c = [alpha * c[0], alpha * c[1], alpha * c[2], alpha * c[3]];
+        let (x0, rest) = block.split_at(n);
+        let (x1, rest) = rest.split_at(n);
+        let (x2, x3) = rest.split_at(n);
+        // Column after column, as four single passes would (the same sums, one pass).
+        for ((((o, a0), a1), a2), a3) in out.iter_mut().zip(x0).zip(x1).zip(x2).zip(x3) {
+            *o = (((*o + c[0] * a0) + c[1] * a1) + c[2] * a2) + c[3] * a3;
+        }
+    }
+    for (&c, col) in coefs
+        .remainder()
+        .iter()
+        .zip(blocks.remainder().chunks_exact(n))
+    {
         let c = alpha * c;
         for (o, x) in out.iter_mut().zip(col) {
             *o += c * x;
@@ -83,58 +121,99 @@ fn combine_generic(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], o
 }
 
 #[inline(always)]
-fn gram_generic(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64]) {
+fn gram_generic(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64], ps: usize) {
+    check_gram(a, b, n, p, add, z, ps);
     for r in 0..p {
         let ar = &a[r * n..(r + 1) * n];
+        let zr = &mut z[r * ps..r * ps + r + 4];
         for s in 0..=r {
-            let v = add[r + p * s] + dot(ar, &b[s * n..(s + 1) * n]);
-            z[r + p * s] = v;
-            z[s + p * r] = v;
+            zr[s] = add[r + p * s] + dot(ar, &b[s * n..(s + 1) * n]);
         }
+        zr[r + 1..].fill(0.0);
     }
 }
 
-/// In-place Cholesky factor `Z = L Lᵀ` of a small symmetric positive definite p × p matrix
-/// (column-major = row-major by symmetry; row i of the lower triangle becomes row i of L and
-/// `inv_diag[k]` = 1/L_kk; the strict upper triangle is left as it was). Right-looking:
-/// after each pivot the trailing rows take one rank-1 update, independent multiply-adds over
-/// contiguous memory, so only the p square roots are on the critical path (a row-by-row form
-/// chains every entry to the one before it). `col` (p) is scratch. `false` if Z is not
-/// positive definite.
+/// The sizes [`gram`] relies on.
 #[inline(always)]
-pub fn cholesky(z: &mut [f64], p: usize, inv_diag: &mut [f64], col: &mut [f64]) -> bool {
-    let (z, col) = (&mut z[..p * p], &mut col[..p]);
+fn check_gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &[f64], ps: usize) {
+    assert!(
+        ps >= padded_stride(p)
+            && z.len() >= p * ps
+            && a.len() >= n * p
+            && b.len() >= n * p
+            && add.len() >= p * p,
+        "gram: buffers too short"
+    );
+}
+
+/// In-place Cholesky factor `Z = L Lᵀ` of a small symmetric positive definite p × p matrix
+/// given by its lower triangle, row-major with row stride `ps` ≥ [`padded_stride`]`(p)`, the
+/// three entries after each diagonal finite (as [`gram`] leaves them): row i of the lower
+/// triangle becomes row i of L and `inv_diag[k]` = 1/L_kk; the padding entries are
+/// overwritten, the rest of the upper triangle is left as it was. Right-looking: after each
+/// pivot the trailing rows take one rank-1 update over whole 4-wide chunks (running up to
+/// three entries past the diagonal into the padding), independent multiply-adds, so only
+/// the p square roots are on the critical path. `col` (≥ p + 3, its entries from p on
+/// finite) is scratch. `false` if Z is not positive definite.
+pub fn cholesky(z: &mut [f64], p: usize, ps: usize, inv_diag: &mut [f64], col: &mut [f64]) -> bool {
+    assert!(
+        ps >= padded_stride(p) && z.len() >= p * ps && col.len() >= p + 3 && inv_diag.len() >= p,
+        "cholesky: buffers too short"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above); sizes checked above.
+        return unsafe { avx2::cholesky(z, p, ps, inv_diag, col) };
+    }
+    cholesky_generic(z, p, ps, inv_diag, col)
+}
+
+#[inline(always)]
+fn cholesky_generic(
+    z: &mut [f64],
+    p: usize,
+    ps: usize,
+    inv_diag: &mut [f64],
+    col: &mut [f64],
+) -> bool {
     for k in 0..p {
-        let d = z[k * p + k];
+        let d = z[k * ps + k];
         if !(d > 0.0 && d < f64::INFINITY) {
             return false;
         }
         let root = d.sqrt();
         let inv = 1.0 / root;
-        z[k * p + k] = root;
+        z[k * ps + k] = root;
         inv_diag[k] = inv;
         for i in k + 1..p {
-            let v = z[i * p + k] * inv;
-            z[i * p + k] = v;
+            let v = z[i * ps + k] * inv;
+            z[i * ps + k] = v;
             col[i] = v;
         }
-        // Z_ij −= L_ik L_jk for k < j ≤ i.
+        // Z_ij −= L_ik L_jk for k < j ≤ i (and up to three padding entries after j = i).
         for i in k + 1..p {
             let lik = col[i];
-            for (zij, &ljk) in z[i * p + k + 1..=i * p + i].iter_mut().zip(&col[k + 1..=i]) {
-                *zij -= lik * ljk;
+            let len = (i - k + 3) & !3;
+            let row = &mut z[i * ps + k + 1..i * ps + k + 1 + len];
+            for (zc, lc) in row
+                .chunks_exact_mut(4)
+                .zip(col[k + 1..k + 1 + len].chunks_exact(4))
+            {
+                for t in 0..4 {
+                    zc[t] -= lik * lc[t];
+                }
             }
         }
     }
     true
 }
 
-/// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`].
+/// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`] (row stride `ps`).
 #[inline(always)]
-pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, x: &mut [f64]) {
-    let (l, x) = (&l[..p * p], &mut x[..p]);
+pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, ps: usize, x: &mut [f64]) {
+    let x = &mut x[..p];
     for i in 0..p {
-        x[i] = (x[i] - dot(&l[i * p..i * p + i], &x[..i])) * inv_diag[i];
+        x[i] = (x[i] - dot(&l[i * ps..i * ps + i], &x[..i])) * inv_diag[i];
     }
     // Lᵀ x = y from the last row: once x_i is known, take its column of Lᵀ (row i of L)
     // out of the rows above.
@@ -142,7 +221,7 @@ pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, x: &mut [f64]) {
         let xi = x[i] * inv_diag[i];
         x[i] = xi;
         let (head, _) = x.split_at_mut(i);
-        for (h, &lij) in head.iter_mut().zip(&l[i * p..i * p + i]) {
+        for (h, &lij) in head.iter_mut().zip(&l[i * ps..i * ps + i]) {
             *h -= lij * xi;
         }
     }
@@ -182,9 +261,207 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
+/// The products that dominate the step, by AVX2 intrinsics: four dot products per pass
+/// (one load of the shared vector for four, a register per product; written portably, LLVM
+/// vectorises across the products with shuffles instead). Each product is summed exactly
+/// as [`dot`] sums it, so the results equal the portable kernels' bit for bit.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_broadcast_sd, _mm256_hadd_pd, _mm256_loadu_pd,
+        _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_setr_pd,
+        _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+
+    use super::{check_gram, dot};
+    use std::arch::x86_64::_mm256_sub_pd;
+
+    /// [`super::cholesky`], the same operations in the same order (bit-identical).
+    ///
+    /// # Safety
+    /// AVX2 is available; the sizes were checked by the caller.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn cholesky(
+        z: &mut [f64],
+        p: usize,
+        ps: usize,
+        inv_diag: &mut [f64],
+        col: &mut [f64],
+    ) -> bool {
+        let (z, col) = (z.as_mut_ptr(), col.as_mut_ptr());
+        for k in 0..p {
+            // SAFETY (all accesses): rows < p and columns ≤ i + 3 < ps of z (p · ps values);
+            // col up to index p + 2 (length ≥ p + 3).
+            let d = *z.add(k * ps + k);
+            if !(d > 0.0 && d < f64::INFINITY) {
+                return false;
+            }
+            let root = d.sqrt();
+            let inv = 1.0 / root;
+            *z.add(k * ps + k) = root;
+            inv_diag[k] = inv;
+            for i in k + 1..p {
+                let v = *z.add(i * ps + k) * inv;
+                *z.add(i * ps + k) = v;
+                *col.add(i) = v;
+            }
+            let c = col.add(k + 1);
+            for i in k + 1..p {
+                let lik = _mm256_broadcast_sd(&*col.add(i));
+                let row = z.add(i * ps + k + 1);
+                let mut j = 0;
+                while j < i - k {
+                    let l = _mm256_mul_pd(lik, _mm256_loadu_pd(c.add(j)));
+                    _mm256_storeu_pd(row.add(j), _mm256_sub_pd(_mm256_loadu_pd(row.add(j)), l));
+                    j += 4;
+                }
+            }
+        }
+        true
+    }
+
+    /// `[dot(a, b₀), …, dot(a, b₃)]` over `n` values: per product the partial sums c₀…c₃ of
+    /// the 4-wide chunks, `(c₀ + c₂) + (c₁ + c₃)`, plus the tail summed from 0.
+    ///
+    /// # Safety
+    /// AVX2 is available; `a` and every `b[m]` point to at least `n` values.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn dot4(a: *const f64, b: [*const f64; 4], n: usize) -> [f64; 4] {
+        let mut acc = [_mm256_setzero_pd(); 4];
+        let full = n & !3;
+        let mut j = 0;
+        while j < full {
+            let x = _mm256_loadu_pd(a.add(j));
+            for m in 0..4 {
+                acc[m] = _mm256_add_pd(acc[m], _mm256_mul_pd(x, _mm256_loadu_pd(b[m].add(j))));
+            }
+            j += 4;
+        }
+        let mut tail = _mm256_setzero_pd();
+        while j < n {
+            let y = _mm256_setr_pd(*b[0].add(j), *b[1].add(j), *b[2].add(j), *b[3].add(j));
+            tail = _mm256_add_pd(tail, _mm256_mul_pd(_mm256_broadcast_sd(&*a.add(j)), y));
+            j += 1;
+        }
+        let halves = |u: __m256d, v: __m256d| {
+            // (u₀ + u₂, u₁ + u₃, v₀ + v₂, v₁ + v₃)
+            _mm256_add_pd(
+                _mm256_permute2f128_pd::<0x20>(u, v),
+                _mm256_permute2f128_pd::<0x31>(u, v),
+            )
+        };
+        // hadd gives (d₀, d₂, d₁, d₃); the permute puts them in order.
+        let h = _mm256_hadd_pd(halves(acc[0], acc[1]), halves(acc[2], acc[3]));
+        let d = _mm256_add_pd(_mm256_permute4x64_pd::<0b11_01_10_00>(h), tail);
+        let mut out = [0.0; 4];
+        _mm256_storeu_pd(out.as_mut_ptr(), d);
+        out
+    }
+
+    /// [`super::project`].
+    ///
+    /// # Safety
+    /// AVX2 is available.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn project(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
+        let (cols, v, out) = (&cols[..n * p], &v[..n], &mut out[..p]);
+        let base = cols.as_ptr();
+        let blocks = p / 4;
+        for k in 0..blocks {
+            // SAFETY: columns 4k..4k+3 < p lie within cols (n · p values).
+            let c = |m: usize| base.add((4 * k + m) * n);
+            let d = dot4(v.as_ptr(), [c(0), c(1), c(2), c(3)], n);
+            out[4 * k..4 * k + 4].copy_from_slice(&d);
+        }
+        for r in 4 * blocks..p {
+            out[r] = dot(&cols[r * n..(r + 1) * n], v);
+        }
+    }
+
+    /// [`super::gram`].
+    ///
+    /// # Safety
+    /// AVX2 is available.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn gram(
+        a: &[f64],
+        b: &[f64],
+        n: usize,
+        p: usize,
+        add: &[f64],
+        z: &mut [f64],
+        ps: usize,
+    ) {
+        check_gram(a, b, n, p, add, z, ps);
+        let (a, b, z) = (a.as_ptr(), b.as_ptr(), z.as_mut_ptr());
+        for r in 0..p {
+            let zr = z.add(r * ps);
+            // Columns s ≤ r in blocks of four; a block running past the diagonal repeats
+            // column r there (computed, not stored).
+            let mut s0 = 0;
+            while s0 <= r {
+                // SAFETY: rows r and min(s0 + m, r) < p lie within a and b (n · p values);
+                // entries r·ps + s with s ≤ r + 3 < ps lie within z (p · ps values).
+                let col = |m: usize| b.add((s0 + m).min(r) * n);
+                let d = dot4(a.add(r * n), [col(0), col(1), col(2), col(3)], n);
+                for (m, &dm) in d.iter().enumerate().take(r + 1 - s0) {
+                    *zr.add(s0 + m) = add[r + p * (s0 + m)] + dm;
+                }
+                s0 += 4;
+            }
+            for t in 1..4 {
+                *zr.add(r + t) = 0.0;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The dispatched kernels (AVX2 where the CPU has it) give the portable kernels' bits for
+    /// every block shape: p around the 4-column blocks, n around the 4-wide chunks.
+    #[test]
+    fn dispatched_kernels_equal_the_portable_ones_bit_for_bit() {
+        for n in [1, 3, 4, 5, 8, 25] {
+            for p in 1..=13 {
+                let a: Vec<f64> = (0..n * p)
+                    .map(|i| ((i * 37 % 101) as f64 - 50.0) / 7.0)
+                    .collect();
+                let b: Vec<f64> = a
+                    .iter()
+                    .enumerate()
+                    .map(|(i, x)| x * (1.0 + (i % n) as f64))
+                    .collect();
+                let v: Vec<f64> = (0..n).map(|i| (i as f64 + 0.3).sin()).collect();
+                let add: Vec<f64> = (0..p * p)
+                    .map(|i| ((i % p) * (i / p)) as f64 + 2.0)
+                    .collect();
+                let (mut o1, mut o2) = (vec![0.0; p], vec![0.0; p]);
+                project(&a, n, p, &v, &mut o1);
+                project_generic(&a, n, p, &v, &mut o2);
+                assert_eq!(o1, o2, "project n={n} p={p}");
+                let ps = padded_stride(p);
+                let (mut z1, mut z2) = (vec![0.5; p * ps], vec![0.5; p * ps]);
+                gram(&a, &b, n, p, &add, &mut z1, ps);
+                gram_generic(&a, &b, n, p, &add, &mut z2, ps);
+                assert_eq!(z1, z2, "gram n={n} p={p}");
+                // A positive definite Z: the Gram of a with itself plus a dominant diagonal.
+                gram_generic(&a, &a, n, p, &add, &mut z2, ps);
+                for r in 0..p {
+                    z2[r * ps + r] += 1e3 * (1.0 + r as f64);
+                }
+                let mut z3 = z2.clone();
+                let (mut i1, mut i2) = (vec![0.0; p], vec![0.0; p]);
+                let (mut c1, mut c2) = (vec![0.0; p + 3], vec![0.0; p + 3]);
+                assert!(cholesky(&mut z2, p, ps, &mut i1, &mut c1), "n={n} p={p}");
+                assert!(cholesky_generic(&mut z3, p, ps, &mut i2, &mut c2));
+                assert_eq!((z2, i1), (z3, i2), "cholesky n={n} p={p}");
+            }
+        }
+    }
 
     #[test]
     fn kernels_agree_with_plain_loops_on_both_paths() {
@@ -201,6 +478,11 @@ mod tests {
         assert_eq!(o1, o2);
         for r in 0..p {
             assert!((o1[r] - plain_dot(&a[r * n..(r + 1) * n], &v)).abs() < 1e-12);
+            assert_eq!(
+                o1[r],
+                dot(&a[r * n..(r + 1) * n], &v),
+                "blocked = one column alone"
+            );
         }
         let coef: Vec<f64> = (0..p).map(|r| r as f64 - 2.5).collect();
         let (mut c1, mut c2) = (v.clone(), v.clone());
@@ -211,38 +493,79 @@ mod tests {
             let want = v[j] - 2.0 * (0..p).map(|r| coef[r] * a[r * n + j]).sum::<f64>();
             assert!((c1[j] - want).abs() < 1e-12);
         }
-        let (mut z1, mut z2) = (vec![0.0; p * p], vec![0.0; p * p]);
-        gram(&a, &a, n, p, &add, &mut z1);
-        gram_generic(&a, &a, n, p, &add, &mut z2);
+        let mut c3 = v.clone();
+        for r in 0..p {
+            let c = -2.0 * coef[r];
+            for j in 0..n {
+                c3[j] += c * a[r * n + j];
+            }
+        }
+        assert_eq!(c1, c3, "blocked = one column after the other");
+        let ps = padded_stride(p);
+        let (mut z1, mut z2) = (vec![7.0; p * ps], vec![7.0; p * ps]);
+        gram(&a, &a, n, p, &add, &mut z1, ps);
+        gram_generic(&a, &a, n, p, &add, &mut z2, ps);
         assert_eq!(z1, z2);
         for r in 0..p {
             for s in 0..=r {
                 let want =
                     add[r + p * s] + plain_dot(&a[r * n..(r + 1) * n], &a[s * n..(s + 1) * n]);
-                assert!((z1[r + p * s] - want).abs() < 1e-12 && z1[s + p * r] == z1[r + p * s]);
+                // Blocked or not, the same sum as one dot product.
+                assert_eq!(
+                    z1[r * ps + s],
+                    add[r + p * s] + dot(&a[r * n..(r + 1) * n], &a[s * n..(s + 1) * n])
+                );
+                assert!((z1[r * ps + s] - want).abs() < 1e-12);
             }
+            assert_eq!(&z1[r * ps + r + 1..r * ps + r + 4], &[0.0; 3]);
         }
-        // Cholesky of Z = a aᵀ + diag, then Z x = v.
+        // Cholesky of Z = a aᵀ + diag + I, then Z x = v, against the full symmetric Z.
         let mut zc = z1.clone();
         for r in 0..p {
-            zc[r + p * r] += 1.0;
+            zc[r * ps + r] += 1.0;
         }
-        let zs = zc.clone();
+        let zfull = |r: usize, s: usize| {
+            if s <= r {
+                zc[r * ps + s]
+            } else {
+                zc[s * ps + r]
+            }
+        };
+        let zs: Vec<f64> = (0..p * p).map(|i| zfull(i / p, i % p)).collect();
         let mut inv = vec![0.0; p];
-        let mut col = vec![0.0; p];
-        assert!(cholesky(&mut zc, p, &mut inv, &mut col));
+        let mut col = vec![0.0; p + 3];
+        assert!(cholesky(&mut zc, p, ps, &mut inv, &mut col));
         let mut x: Vec<f64> = v[..p].to_vec();
-        cholesky_solve(&zc, &inv, p, &mut x);
+        cholesky_solve(&zc, &inv, p, ps, &mut x);
         for r in 0..p {
-            let zx: f64 = (0..p).map(|s| zs[r + p * s] * x[s]).sum();
+            let zx: f64 = (0..p).map(|s| zs[r * p + s] * x[s]).sum();
             assert!(
                 (zx - v[r]).abs() < 1e-10 * (1.0 + v[r].abs()),
                 "{zx} vs {}",
                 v[r]
             );
         }
-        let mut bad = zs.clone();
-        bad[p * p - 1] = -1.0;
-        assert!(!cholesky(&mut bad, p, &mut inv, &mut col));
+        // The factor equals the unblocked right-looking elimination, entry for entry.
+        let mut l = zs.clone();
+        for k in 0..p {
+            l[k * p + k] = l[k * p + k].sqrt();
+            let inv_k = 1.0 / l[k * p + k];
+            for i in k + 1..p {
+                l[i * p + k] *= inv_k;
+            }
+            for i in k + 1..p {
+                for j in k + 1..=i {
+                    l[i * p + j] -= l[i * p + k] * l[j * p + k];
+                }
+            }
+        }
+        for i in 0..p {
+            for j in 0..=i {
+                assert_eq!(zc[i * ps + j], l[i * p + j], "L[{i}][{j}]");
+            }
+        }
+        let mut bad = z1.clone();
+        bad[(p - 1) * ps + p - 1] = -1.0;
+        assert!(!cholesky(&mut bad, p, ps, &mut inv, &mut col));
     }
 }

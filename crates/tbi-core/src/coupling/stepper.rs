@@ -29,6 +29,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::kernels;
+use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
 use super::rail_table::{bounce_row, wheelset_rows, RailPairTable, RailTable};
 use super::vbi_train::VbiTrain;
@@ -106,6 +107,26 @@ pub(super) fn wheelset_irregularity(
     Ok(pairs.map(|(er, el)| [0.5 * (er + el), (el - er) * inv_lv]))
 }
 
+/// `(u, w)` of every coordinate ([`NewmarkConstants::history`]), as one loop over zipped
+/// slices (no bounds checks: the loop vectorises).
+#[inline(always)]
+fn history(nk: NewmarkConstants, x: &[f64], v: &[f64], a: &[f64], u: &mut [f64], w: &mut [f64]) {
+    let state = x.iter().zip(v).zip(a);
+    for ((ui, wi), ((&y, &yd), &ydd)) in u.iter_mut().zip(w.iter_mut()).zip(state) {
+        (*ui, *wi) = nk.history(y, yd, ydd);
+    }
+}
+
+/// The state at t_{n+1} from `y_new` and the state at t_n ([`NewmarkConstants::update`]).
+#[inline(always)]
+fn update(nk: NewmarkConstants, y_new: &[f64], y: &mut [f64], v: &mut [f64], a: &mut [f64]) {
+    let state = y.iter_mut().zip(v.iter_mut()).zip(a.iter_mut());
+    for (&yn, ((yi, vi), ai)) in y_new.iter().zip(state) {
+        let (vn, an) = nk.update(yn, *yi, *vi, *ai);
+        (*yi, *vi, *ai) = (yn, vn, an);
+    }
+}
+
 /// The state of a coupled run and the work buffers of its step.
 pub struct VbiStepper<'a> {
     ops: &'a CoupledOperators,
@@ -134,7 +155,8 @@ pub struct VbiStepper<'a> {
     active: (usize, usize),
     dofs: Vec<usize>,
     e_inv: DMatrix<f64>,
-    /// The Woodbury matrix Z (p × p), then its Cholesky factor, and 1/L_kk.
+    /// The Woodbury matrix Z (lower triangle, row stride `kernels::padded_stride(p)`), then
+    /// its Cholesky factor, and 1/L_kk.
     z_buf: Vec<f64>,
     inv_diag: Vec<f64>,
     /// [Φ_a ξ; Φ_a ξ̇; Φ_a ξ̈] (3 p) at the current step, for the wheel forces.
@@ -208,7 +230,7 @@ impl<'a> VbiStepper<'a> {
             active: (0, 0),
             dofs: Vec::with_capacity(n_w),
             e_inv: DMatrix::zeros(0, 0),
-            z_buf: zeros(n_w * n_w),
+            z_buf: zeros(n_w * kernels::padded_stride(n_w)),
             inv_diag: zeros(n_w),
             phi_state: zeros(6 * n_w),
             phi: zeros(n_m * n_w),
@@ -228,7 +250,8 @@ impl<'a> VbiStepper<'a> {
             r_b: zeros(n_m),
             g: zeros(n_m),
             lambda: zeros(n_w),
-            s: zeros(n_w),
+            // p entries, and the Cholesky kernel's padding (kept zero).
+            s: zeros(n_w + 3),
             scatter: zeros(2 * n_w),
             xv_new: zeros(n_v),
             xi_new: zeros(n_m),
@@ -432,13 +455,16 @@ impl<'a> VbiStepper<'a> {
             let (x, rest) = self.veh.split_at(n_v);
             let (v, a) = rest.split_at(n_v);
             let (u, w) = self.uw_v.split_at_mut(n_v);
-            for i in 0..n_v {
-                (u[i], w[i]) = nk.history(x[i], v[i], a[i]);
-            }
+            history(nk, x, v, a, u, w);
         }
-        for j in 0..n_m {
-            (self.u_b[j], self.w_b[j]) = nk.history(self.xi[j], self.vi[j], self.ai[j]);
-        }
+        history(
+            nk,
+            &self.xi,
+            &self.vi,
+            &self.ai,
+            &mut self.u_b,
+            &mut self.w_b,
+        );
         kernels::project(&self.phi, n_m, p, &self.u_b, &mut self.phi_u);
         kernels::project(&self.phi, n_m, p, &self.w_b, &mut self.phi_w);
 
@@ -485,6 +511,7 @@ impl<'a> VbiStepper<'a> {
 
         if p > 0 {
             // Z = E_aa⁻¹ + Φ_a D_b⁻¹ Φ_aᵀ, λ = Z⁻¹ Φ_a g.
+            let ps = kernels::padded_stride(p);
             kernels::gram(
                 &self.phi,
                 &self.phi_scaled,
@@ -492,16 +519,17 @@ impl<'a> VbiStepper<'a> {
                 p,
                 self.e_inv.as_slice(),
                 &mut self.z_buf,
+                ps,
             );
             kernels::project(&self.phi, n_m, p, &self.g, &mut self.lambda);
-            if !kernels::cholesky(&mut self.z_buf, p, &mut self.inv_diag, &mut self.s) {
+            if !kernels::cholesky(&mut self.z_buf, p, ps, &mut self.inv_diag, &mut self.s) {
                 return Err(Error::invalid(
                     format!("coupled system at step {n1}"),
                     "E_aa⁻¹ + Φ D_b⁻¹ Φᵀ",
                     "not positive definite",
                 ));
             }
-            kernels::cholesky_solve(&self.z_buf, &self.inv_diag, p, &mut self.lambda);
+            kernels::cholesky_solve(&self.z_buf, &self.inv_diag, p, ps, &mut self.lambda);
             kernels::combine(
                 &self.phi_scaled,
                 n_m,
@@ -539,15 +567,9 @@ impl<'a> VbiStepper<'a> {
         {
             let (x, rest) = self.veh.split_at_mut(n_v);
             let (v, a) = rest.split_at_mut(n_v);
-            for i in 0..n_v {
-                let (vn, an) = nk.update(self.xv_new[i], x[i], v[i], a[i]);
-                (x[i], v[i], a[i]) = (self.xv_new[i], vn, an);
-            }
+            update(nk, &self.xv_new, x, v, a);
         }
-        for j in 0..n_m {
-            let (v, a) = nk.update(self.xi_new[j], self.xi[j], self.vi[j], self.ai[j]);
-            (self.xi[j], self.vi[j], self.ai[j]) = (self.xi_new[j], v, a);
-        }
+        update(nk, &self.xi_new, &mut self.xi, &mut self.vi, &mut self.ai);
         self.step = n1;
         self.check_finite()
     }
