@@ -288,7 +288,7 @@ mod avx2 {
         inv_diag: &mut [f64],
         col: &mut [f64],
     ) -> bool {
-        let (z, col) = (z.as_mut_ptr(), col.as_mut_ptr());
+        let (z, col, inv_diag) = (z.as_mut_ptr(), col.as_mut_ptr(), inv_diag.as_mut_ptr());
         for k in 0..p {
             // SAFETY (all accesses): rows < p and columns ≤ i + 3 < ps of z (p · ps values);
             // col up to index p + 2 (length ≥ p + 3).
@@ -299,7 +299,7 @@ mod avx2 {
             let root = d.sqrt();
             let inv = 1.0 / root;
             *z.add(k * ps + k) = root;
-            inv_diag[k] = inv;
+            *inv_diag.add(k) = inv;
             for i in k + 1..p {
                 let v = *z.add(i * ps + k) * inv;
                 *z.add(i * ps + k) = v;
