@@ -44,6 +44,7 @@ pub mod newmark;
 pub mod operators;
 pub mod passage;
 pub mod rail_table;
+pub mod row_groups;
 pub mod sparse;
 pub mod sparse_cholesky;
 pub mod stepper;

@@ -7,6 +7,7 @@
 use nalgebra::DMatrix;
 
 use super::lane_kernels::{sadd, Lanes, ZERO};
+use super::row_groups::RowGroups;
 
 /// A constant sparse matrix in compressed sparse row (CSR) form.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,6 +18,9 @@ pub struct SparseRows {
     /// entries.len()), each `(column < n_cols, value)`: one stream per row for the gathers.
     row_start: Vec<u32>,
     entries: Vec<(u32, f64)>,
+    /// The same entries four rows at a time, for the whole-matrix products of one run
+    /// ([`SparseRows::mul_add`], [`SparseRows::mul_offset`]).
+    groups: RowGroups,
 }
 
 impl SparseRows {
@@ -35,11 +39,16 @@ impl SparseRows {
             }
             row_start.push(entries.len() as u32);
         }
+        let rows = row_start
+            .windows(2)
+            .map(|w| &entries[w[0] as usize..w[1] as usize]);
+        let groups = RowGroups::new(rows, n_cols);
         SparseRows {
             n_rows,
             n_cols,
             row_start,
             entries,
+            groups,
         }
     }
 
@@ -156,36 +165,20 @@ impl SparseRows {
         }
     }
 
-    /// `y += s · A x`.
+    /// `y += s · A x` (four rows at a time, [`RowGroups`]).
     ///
     /// # Panics
     /// If `x` is shorter than the number of columns or `y` than the number of rows.
     pub fn mul_add(&self, s: f64, x: &[f64], y: &mut [f64]) {
-        assert!(
-            x.len() >= self.n_cols,
-            "vector shorter than the matrix has columns"
-        );
-        for (yi, row) in y[..self.n_rows].iter_mut().zip(self.rows()) {
-            *yi += s * Self::dot(row, x);
-        }
+        self.groups.mul_add(s, x, y);
     }
 
-    /// `y[i] = A[i, :] x + c[i]` for every row i.
+    /// `y[i] = A[i, :] x + c[i]` for every row i (four rows at a time, [`RowGroups`]).
     ///
     /// # Panics
     /// As for [`SparseRows::mul_add`], or if `c` is shorter than the number of rows.
     pub fn mul_offset(&self, x: &[f64], c: &[f64], y: &mut [f64]) {
-        assert!(
-            x.len() >= self.n_cols,
-            "vector shorter than the matrix has columns"
-        );
-        for ((yi, ci), row) in y[..self.n_rows]
-            .iter_mut()
-            .zip(&c[..self.n_rows])
-            .zip(self.rows())
-        {
-            *yi = Self::dot(row, x) + ci;
-        }
+        self.groups.mul_offset(x, c, y);
     }
 
     /// `y += s · Aᵀ x`.
