@@ -51,6 +51,15 @@ pub struct SparseCholesky {
     lower: TriangleRows,
     upper: TriangleRows,
     inv_diag: Vec<f64>,
+    /// A row without off-diagonal entries is solved at once, y_i = b_i / L_ii: in one
+    /// vectorisable pass over all rows, by these factors (1/L_ii there, 1 where the row has
+    /// entries); only the rows listed in `*_rows` remain for the sequential pass. (HSLM-A10
+    /// in hinge coordinates: most of the 87 rows of L and of Lᵀ are empty.)
+    lower_scale: Vec<f64>,
+    upper_scale: Vec<f64>,
+    /// Rows of L with entries (ascending), rows of Lᵀ with entries (descending).
+    lower_rows: Vec<u32>,
+    upper_rows: Vec<u32>,
 }
 
 impl SparseCholesky {
@@ -77,12 +86,37 @@ impl SparseCholesky {
         };
         let lower = rows(&|i, j| l[(i, j)], false);
         let upper = rows(&|i, j| l[(j, i)], true);
+        let inv_diag: Vec<f64> = (0..n).map(|i| 1.0 / l[(i, i)]).collect();
+        let scale = |t: &TriangleRows| -> Vec<f64> {
+            (0..n)
+                .map(|i| {
+                    if t.row(i).is_empty() {
+                        inv_diag[i]
+                    } else {
+                        1.0
+                    }
+                })
+                .collect()
+        };
+        let with_entries = |t: &TriangleRows| -> Vec<u32> {
+            (0..n as u32)
+                .filter(|&i| !t.row(i as usize).is_empty())
+                .collect()
+        };
+        let (lower_scale, upper_scale) = (scale(&lower), scale(&upper));
+        let lower_rows = with_entries(&lower);
+        let mut upper_rows = with_entries(&upper);
+        upper_rows.reverse();
         Some(SparseCholesky {
             n,
             order: order.iter().map(|&k| k as u32).collect(),
             lower,
             upper,
-            inv_diag: (0..n).map(|i| 1.0 / l[(i, i)]).collect(),
+            inv_diag,
+            lower_scale,
+            upper_scale,
+            lower_rows,
+            upper_rows,
         })
     }
 
@@ -99,27 +133,37 @@ impl SparseCholesky {
         let n = self.n;
         let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
         let (order, inv_diag) = (&self.order[..n], &self.inv_diag[..n]);
-        // L y = P b
-        for i in 0..n {
+        // L y = P b: the rows without entries at once, then the others in order (each reads
+        // only rows before it, final by then).
+        for ((yi, &k), &s) in y.iter_mut().zip(order).zip(&self.lower_scale[..n]) {
             // SAFETY: order holds a permutation of 0..n.
-            let mut acc = unsafe { *b.get_unchecked(order[i] as usize) };
+            *yi = unsafe { *b.get_unchecked(k as usize) } * s;
+        }
+        for &i in &self.lower_rows {
+            let i = i as usize;
+            let mut acc = y[i];
             for &(j, v) in self.lower.row(i) {
                 // SAFETY: stored columns of row i of L are j < i < n = y.len().
                 acc -= v * unsafe { *y.get_unchecked(j as usize) };
             }
             y[i] = acc * inv_diag[i];
         }
-        // Lᵀ (P x) = y from the last row; x is written through the permutation as it goes.
-        for i in (0..n).rev() {
+        // Lᵀ (P x) = y the same way from the last row, then x through the permutation.
+        for (yi, &s) in y.iter_mut().zip(&self.upper_scale[..n]) {
+            *yi *= s;
+        }
+        for &i in &self.upper_rows {
+            let i = i as usize;
             let mut acc = y[i];
             for &(j, v) in self.upper.row(i) {
                 // SAFETY: stored columns of row i of Lᵀ are i < j < n.
                 acc -= v * unsafe { *y.get_unchecked(j as usize) };
             }
-            let xi = acc * inv_diag[i];
-            y[i] = xi;
+            y[i] = acc * inv_diag[i];
+        }
+        for (&yi, &k) in y.iter().zip(order) {
             // SAFETY: as above.
-            unsafe { *x.get_unchecked_mut(order[i] as usize) = xi };
+            unsafe { *x.get_unchecked_mut(k as usize) = yi };
         }
     }
 }
@@ -134,9 +178,16 @@ impl SparseCholesky {
         let n = self.n;
         let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
         let (order, inv_diag) = (&self.order[..n], &self.inv_diag[..n]);
-        for i in 0..n {
+        for ((yi, &k), &s) in y.iter_mut().zip(order).zip(&self.lower_scale[..n]) {
             // SAFETY: order holds a permutation of 0..n.
-            let mut acc = unsafe { *b.get_unchecked(order[i] as usize) };
+            *yi = unsafe { *b.get_unchecked(k as usize) };
+            for l in yi.iter_mut() {
+                *l *= s;
+            }
+        }
+        for &i in &self.lower_rows {
+            let i = i as usize;
+            let mut acc = y[i];
             for &(j, v) in self.lower.row(i) {
                 // SAFETY: stored columns of row i of L are j < i < n = y.len().
                 acc = sadd(acc, -v, unsafe { *y.get_unchecked(j as usize) });
@@ -147,7 +198,13 @@ impl SparseCholesky {
             }
             y[i] = acc;
         }
-        for i in (0..n).rev() {
+        for (yi, &s) in y.iter_mut().zip(&self.upper_scale[..n]) {
+            for l in yi.iter_mut() {
+                *l *= s;
+            }
+        }
+        for &i in &self.upper_rows {
+            let i = i as usize;
             let mut acc = y[i];
             for &(j, v) in self.upper.row(i) {
                 // SAFETY: stored columns of row i of Lᵀ are i < j < n.
@@ -158,8 +215,10 @@ impl SparseCholesky {
                 *l *= d;
             }
             y[i] = acc;
+        }
+        for (&yi, &k) in y.iter().zip(order) {
             // SAFETY: as above.
-            unsafe { *x.get_unchecked_mut(order[i] as usize) = acc };
+            unsafe { *x.get_unchecked_mut(k as usize) = yi };
         }
     }
 }
