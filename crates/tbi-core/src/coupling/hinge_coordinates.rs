@@ -208,8 +208,6 @@ impl HingeCoordinates {
         if self.is_identity() {
             return m.clone();
         }
-        let t = self.matrix();
-        let tt = t.transpose();
         let mut q = m.clone();
         for (v, vw, w) in [
             (&mut q.mass_v, None, &m.mass_w),
@@ -220,17 +218,49 @@ impl HingeCoordinates {
                 &m.stiffness_w,
             ),
         ] {
-            *v = &tt * &*v * &t;
+            *v = self.transpose_times(&self.times(v));
             let d_v: Vec<f64> = v.diagonal().iter().copied().collect();
             let d_w: Vec<f64> = w.diagonal().iter().copied().collect();
             drop_residue(v, &d_v, &d_v);
             if let Some(vw) = vw {
-                *vw = &tt * &*vw;
+                *vw = self.transpose_times(vw);
                 drop_residue(vw, &d_v, &d_w);
             }
         }
-        q.gravity_v = &tt * &m.gravity_v;
+        q.gravity_v = self
+            .transpose_times(&DMatrix::from_column_slice(
+                self.n,
+                1,
+                m.gravity_v.as_slice(),
+            ))
+            .column(0)
+            .into_owned();
         q
+    }
+
+    /// `A T` over the stored entries of T (≤ 2 a row): column j of the product is
+    /// Σ_i T_ij · column i of A.
+    fn times(&self, a: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut out = DMatrix::zeros(a.nrows(), self.n);
+        for (i, row) in self.t_rows.iter().enumerate() {
+            for &(j, c) in row {
+                out.column_mut(j).axpy(c, &a.column(i), 1.0);
+            }
+        }
+        out
+    }
+
+    /// `Tᵀ A` over the stored entries of T: row j of the product is Σ_i T_ij · row i of A.
+    fn transpose_times(&self, a: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut out = DMatrix::zeros(self.n, a.ncols());
+        for col in 0..a.ncols() {
+            for (i, row) in self.t_rows.iter().enumerate() {
+                for &(j, c) in row {
+                    out[(j, col)] += c * a[(i, col)];
+                }
+            }
+        }
+        out
     }
 }
 

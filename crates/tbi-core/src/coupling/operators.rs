@@ -117,8 +117,23 @@ impl CoupledOperators {
             )
         };
         let factor = SparseCholesky::new(&s_vv).ok_or_else(not_spd)?;
-        let g = s_vv.cholesky().ok_or_else(not_spd)?.solve(&a);
-        let e = &w - a.transpose() * &g;
+        // G = S_vv⁻¹ A column by column with the sparse factor, E = W − Aᵀ G over the
+        // stored entries of Aᵀ (two dense products of the setup otherwise).
+        let mut g = DMatrix::zeros(n_v, n_w);
+        let mut work = vec![0.0; n_v];
+        for (a_col, mut g_col) in a.column_iter().zip(g.column_iter_mut()) {
+            let rhs: Vec<f64> = a_col.iter().copied().collect();
+            factor.solve(&rhs, g_col.as_mut_slice(), &mut work);
+        }
+        let coupling_t = SparseRows::from_dense_transposed(&a);
+        let mut e = w;
+        for i in 0..n_w {
+            for (k, v) in coupling_t.row_entries(i) {
+                for j in 0..n_w {
+                    e[(i, j)] -= v * g[(k, j)];
+                }
+            }
+        }
         if e.clone().cholesky().is_none() {
             return Err(Error::invalid(
                 format!("train {}", train.name()),
@@ -158,7 +173,7 @@ impl CoupledOperators {
                 },
             )),
             damping_vw_t: SparseRows::from_dense_transposed(&m.damping_vw),
-            coupling_t: SparseRows::from_dense_transposed(&a),
+            coupling_t,
             wheelset: SparseRows::from_dense_blocks(&[&m.stiffness_w, &m.damping_w, &m.mass_w]),
             history_w: SparseRows::from_dense_blocks(&[&m.mass_w, &m.damping_w]),
             wheelset_columns: SparseRows::from_dense_transposed(&DMatrix::from_fn(

@@ -141,6 +141,15 @@ impl SparseRows {
         acc
     }
 
+    /// The stored `(column, value)` entries of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= n_rows`.
+    pub fn row_entries(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        assert!(i < self.n_rows, "row {i} out of range");
+        self.row(i).iter().map(|&(j, v)| (j as usize, v))
+    }
+
     /// The entry A[i, j] (0 if not stored).
     pub fn entry(&self, i: usize, j: usize) -> f64 {
         self.row(i)

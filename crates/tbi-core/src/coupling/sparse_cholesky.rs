@@ -223,28 +223,55 @@ impl SparseCholesky {
     }
 }
 
-/// Greedy minimum-degree elimination order of the graph of `s` (ties: lowest index).
+/// Greedy minimum-degree elimination order of the graph of `s` (ties: lowest index). The
+/// graph is kept as bit rows (one bit per DOF), so a degree is a popcount and joining the
+/// neighbours of an eliminated DOF is a row OR: O(n³/64) for the n ≈ 100–200 DOFs of a train.
 fn minimum_degree_order(s: &DMatrix<f64>) -> Vec<usize> {
     let n = s.nrows();
-    let mut adj: Vec<Vec<bool>> = (0..n)
-        .map(|i| (0..n).map(|j| i != j && s[(i, j)] != 0.0).collect())
-        .collect();
-    let mut alive = vec![true; n];
+    let words = n.div_ceil(64);
+    let bit = |j: usize| (j / 64, 1u64 << (j % 64));
+    let mut adj = vec![0u64; n * words];
+    for i in 0..n {
+        for j in 0..n {
+            if i != j && s[(i, j)] != 0.0 {
+                let (w, b) = bit(j);
+                adj[i * words + w] |= b;
+            }
+        }
+    }
+    let mut alive = vec![0u64; words];
+    for j in 0..n {
+        let (w, b) = bit(j);
+        alive[w] |= b;
+    }
+    let degree = |adj: &[u64], alive: &[u64], i: usize| -> u32 {
+        let row = &adj[i * words..(i + 1) * words];
+        row.iter()
+            .zip(alive)
+            .map(|(a, l)| (a & l).count_ones())
+            .sum()
+    };
     let mut order = Vec::with_capacity(n);
     for _ in 0..n {
         let pick = (0..n)
-            .filter(|&i| alive[i])
-            .min_by_key(|&i| (0..n).filter(|&j| alive[j] && adj[i][j]).count())
+            .filter(|&i| alive[i / 64] & (1u64 << (i % 64)) != 0)
+            .min_by_key(|&i| degree(&adj, &alive, i))
             .expect("a node is left");
-        let neighbours: Vec<usize> = (0..n).filter(|&j| alive[j] && adj[pick][j]).collect();
-        for &a in &neighbours {
-            for &b in &neighbours {
-                if a != b {
-                    adj[a][b] = true;
+        let (w, b) = bit(pick);
+        alive[w] &= !b;
+        // The live neighbours of `pick` become a clique.
+        let neighbours: Vec<u64> = (0..words)
+            .map(|k| adj[pick * words + k] & alive[k])
+            .collect();
+        for a in 0..n {
+            let (wa, ba) = bit(a);
+            if neighbours[wa] & ba != 0 {
+                for k in 0..words {
+                    adj[a * words + k] |= neighbours[k];
                 }
+                adj[a * words + wa] &= !ba;
             }
         }
-        alive[pick] = false;
         order.push(pick);
     }
     order
@@ -253,6 +280,59 @@ fn minimum_degree_order(s: &DMatrix<f64>) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The greedy order by plain boolean rows (the definition).
+    fn minimum_degree_plain(s: &DMatrix<f64>) -> Vec<usize> {
+        let n = s.nrows();
+        let mut adj: Vec<Vec<bool>> = (0..n)
+            .map(|i| (0..n).map(|j| i != j && s[(i, j)] != 0.0).collect())
+            .collect();
+        let mut alive = vec![true; n];
+        let mut order = Vec::new();
+        for _ in 0..n {
+            let pick = (0..n)
+                .filter(|&i| alive[i])
+                .min_by_key(|&i| (0..n).filter(|&j| alive[j] && adj[i][j]).count())
+                .unwrap();
+            let nb: Vec<usize> = (0..n).filter(|&j| alive[j] && adj[pick][j]).collect();
+            for &a in &nb {
+                for &b in &nb {
+                    adj[a][b] |= a != b;
+                }
+            }
+            alive[pick] = false;
+            order.push(pick);
+        }
+        order
+    }
+
+    #[test]
+    fn bit_row_ordering_equals_the_plain_greedy_order() {
+        // Random symmetric patterns across one and several 64-bit words.
+        for (n, seed) in [(5, 1u64), (63, 2), (64, 3), (65, 4), (150, 5)] {
+            let mut state = seed;
+            let mut next = || {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (state >> 33) % 100
+            };
+            let mut s = DMatrix::<f64>::identity(n, n);
+            for i in 0..n {
+                for j in 0..i {
+                    if next() < 6 {
+                        s[(i, j)] = 1.0;
+                        s[(j, i)] = 1.0;
+                    }
+                }
+            }
+            assert_eq!(
+                minimum_degree_order(&s),
+                minimum_degree_plain(&s),
+                "n = {n}"
+            );
+        }
+    }
 
     #[test]
     fn solves_an_arrow_matrix_and_keeps_it_sparse() {
