@@ -469,12 +469,16 @@ impl<'a> VbiStepper<'a> {
         kernels::project(&self.phi, n_m, p, &self.w_b, &mut self.phi_w);
 
         // R_v (Eq. 11 plus the Newmark history terms) and z = S_vv⁻¹ R_v.
-        self.r_v.copy_from_slice(&ops.gravity_v);
         if self.irregular {
+            self.r_v.copy_from_slice(&ops.gravity_v);
             ops.wheelsets_on_vehicle
                 .mul_add_transposed(-1.0, &self.eta[..2 * n_w], &mut self.r_v);
+            ops.history_v.mul_add(1.0, &self.uw_v, &mut self.r_v);
+        } else {
+            // P_v + [M_v C_v][u_v; w_v] in one pass (the same sums as the copy and add).
+            ops.history_v
+                .mul_offset(&self.uw_v, &ops.gravity_v, &mut self.r_v);
         }
-        ops.history_v.mul_add(1.0, &self.uw_v, &mut self.r_v);
         for r in 0..p {
             ops.damping_vw_t
                 .scatter_row(self.dofs[r], self.phi_w[r], &mut self.r_v);
@@ -504,10 +508,14 @@ impl<'a> VbiStepper<'a> {
             self.r_b[j] = self.u_b[j] + ops.c_b[j] * self.w_b[j];
         }
         kernels::combine(&self.phi, n_m, p, 1.0, &self.b, &mut self.r_b);
-        for j in 0..n_m {
-            self.g[j] = self.r_b[j] * ops.d_b_inv[j];
+        for ((g, x), (&r, &d)) in self
+            .g
+            .iter_mut()
+            .zip(self.xi_new.iter_mut())
+            .zip(self.r_b.iter().zip(&ops.d_b_inv))
+        {
+            (*g, *x) = (r * d, r * d);
         }
-        self.xi_new.copy_from_slice(&self.g);
 
         if p > 0 {
             // Z = E_aa⁻¹ + Φ_a D_b⁻¹ Φ_aᵀ, λ = Z⁻¹ Φ_a g.
