@@ -1,17 +1,19 @@
 //! The dense inner loops of the coupled step, on blocks of contiguous columns.
 //!
 //! Φ_a (n_m × p), G_a (n_v × p) are stored column by column, so every product of a step is a
-//! set of dot products or scaled column sums of length n_m or n_v. Each kernel is written
-//! once in plain Rust and compiled twice: for the baseline target and, on x86-64, with AVX2
-//! enabled, chosen at run time (the way `matrixmultiply` dispatches its GEMM kernels). The
-//! arithmetic is the same in both (four explicit partial sums, no fused multiply-add), so
-//! results do not depend on the machine.
+//! set of dot products or scaled column sums of length n_m or n_v. Each kernel is written in
+//! plain Rust and compiled twice, for the baseline target and, on x86-64, with AVX2 enabled,
+//! chosen at run time (the way `matrixmultiply` dispatches its GEMM kernels); the Gram
+//! matrix, the projections and the p × p Cholesky have AVX2 intrinsics versions instead
+//! (module `avx2`). The arithmetic is the same on every path (four explicit partial sums, no fused
+//! multiply-add, the same order of operations per entry), so results do not depend on the
+//! machine; a test compares the paths bit for bit.
 //!
 //! The blocks are small (p ≈ 10 contact rows, n_m = 25 modes on the benchmark), so loop
-//! overhead, not arithmetic, is what costs: the products take four columns per pass (one
-//! load of the shared vector for four products, four independent sums), and the Cholesky
-//! kernel runs whole 4-wide chunks over a padded row instead of a remainder loop per row.
-//! Blocking changes no sum: every entry is summed in the same order as one column alone.
+//! overhead, not arithmetic, is what costs: the AVX2 products take four columns per pass (one
+//! load of the shared vector for four products, four independent sums), the Cholesky runs
+//! whole 4-wide chunks over a padded row instead of a remainder loop per row, and the column
+//! sums take four columns per pass over the output.
 
 /// `out[r] = Σ_j cols[r n + j] v[j]` for r < p (p dot products of length n).
 pub fn project(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
