@@ -20,7 +20,7 @@ pub fn project(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above).
-        return unsafe { project_avx2(cols, n, p, v, out) };
+        return unsafe { avx2::project(cols, n, p, v, out) };
     }
     project_generic(cols, n, p, v, out)
 }
@@ -43,7 +43,7 @@ pub fn gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64]
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above).
-        return unsafe { gram_avx2(a, b, n, p, add, z, ps) };
+        return unsafe { avx2::gram(a, b, n, p, add, z, ps) };
     }
     gram_generic(a, b, n, p, add, z, ps)
 }
@@ -52,12 +52,6 @@ pub fn gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64]
 /// room for a whole 4-wide chunk starting anywhere up to the diagonal.
 pub const fn padded_stride(p: usize) -> usize {
     p + 3
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn project_avx2(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
-    avx2::project(cols, n, p, v, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -71,20 +65,6 @@ unsafe fn combine_avx2(
     out: &mut [f64],
 ) {
     combine_generic(cols, n, p, alpha, coef, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn gram_avx2(
-    a: &[f64],
-    b: &[f64],
-    n: usize,
-    p: usize,
-    add: &[f64],
-    z: &mut [f64],
-    ps: usize,
-) {
-    avx2::gram(a, b, n, p, add, z, ps)
 }
 
 #[inline(always)]
