@@ -41,6 +41,91 @@ impl TriangleRows {
     }
 }
 
+/// One triangular solve in place, y ← T⁻¹ y (T = L, or Lᵀ read as rows; diagonal 1/T_ii from
+/// the factor). A row without off-diagonal entries is solved at once, y_i = y_i / T_ii: in one
+/// vectorisable pass over all rows by `scale` (1/T_ii there, 1 where the row has entries);
+/// only the rows in `sequential`, in their order of solution, remain for the dependent pass.
+/// (HSLM-A10 in hinge coordinates: 50 of the 87 rows of L and 36 of Lᵀ are empty.)
+#[derive(Debug, Clone)]
+struct Substitution {
+    rows: TriangleRows,
+    scale: Vec<f64>,
+    sequential: Vec<u32>,
+}
+
+impl Substitution {
+    /// For `rows` solved first to last (`backward`: last to first).
+    fn new(rows: TriangleRows, inv_diag: &[f64], backward: bool) -> Self {
+        let n = inv_diag.len();
+        let empty = |i: usize| rows.row(i).is_empty();
+        let scale = (0..n)
+            .map(|i| if empty(i) { inv_diag[i] } else { 1.0 })
+            .collect();
+        let mut sequential: Vec<u32> = (0..n as u32).filter(|&i| !empty(i as usize)).collect();
+        if backward {
+            sequential.reverse();
+        }
+        Substitution {
+            rows,
+            scale,
+            sequential,
+        }
+    }
+
+    /// The substitution on `y`.
+    #[inline(always)]
+    fn apply(&self, inv_diag: &[f64], y: &mut [f64]) {
+        for (yi, &s) in y[..self.scale.len()].iter_mut().zip(&self.scale) {
+            *yi *= s;
+        }
+        self.finish(inv_diag, y);
+    }
+
+    /// The rows with entries, on `y` already scaled by `scale` (each row reads only rows
+    /// solved before it, final by then).
+    #[inline(always)]
+    fn finish(&self, inv_diag: &[f64], y: &mut [f64]) {
+        for &i in &self.sequential {
+            let i = i as usize;
+            let mut acc = y[i];
+            for &(j, v) in self.rows.row(i) {
+                // SAFETY: stored columns are row indices < n = y.len().
+                acc -= v * unsafe { *y.get_unchecked(j as usize) };
+            }
+            y[i] = acc * inv_diag[i];
+        }
+    }
+
+    /// [`Substitution::apply`] per lane.
+    #[inline(always)]
+    fn apply_lanes(&self, inv_diag: &[f64], y: &mut [Lanes]) {
+        for (yi, &s) in y[..self.scale.len()].iter_mut().zip(&self.scale) {
+            for l in yi.iter_mut() {
+                *l *= s;
+            }
+        }
+        self.finish_lanes(inv_diag, y);
+    }
+
+    /// [`Substitution::finish`] per lane.
+    #[inline(always)]
+    fn finish_lanes(&self, inv_diag: &[f64], y: &mut [Lanes]) {
+        for &i in &self.sequential {
+            let i = i as usize;
+            let mut acc = y[i];
+            for &(j, v) in self.rows.row(i) {
+                // SAFETY: stored columns are row indices < n = y.len().
+                acc = sadd(acc, -v, unsafe { *y.get_unchecked(j as usize) });
+            }
+            let d = inv_diag[i];
+            for l in acc.iter_mut() {
+                *l *= d;
+            }
+            y[i] = acc;
+        }
+    }
+}
+
 /// `P S Pᵀ = L Lᵀ`: L by rows (for L y = P b) and by columns (the rows of Lᵀ, for
 /// Lᵀ (P x) = y), and 1/L_ii.
 #[derive(Debug, Clone)]
@@ -48,18 +133,9 @@ pub struct SparseCholesky {
     n: usize,
     /// `order[k]` = original index of the k-th eliminated DOF.
     order: Vec<u32>,
-    lower: TriangleRows,
-    upper: TriangleRows,
+    lower: Substitution,
+    upper: Substitution,
     inv_diag: Vec<f64>,
-    /// A row without off-diagonal entries is solved at once, y_i = b_i / L_ii: in one
-    /// vectorisable pass over all rows, by these factors (1/L_ii there, 1 where the row has
-    /// entries); only the rows listed in `*_rows` remain for the sequential pass. (HSLM-A10
-    /// in hinge coordinates: most of the 87 rows of L and of Lᵀ are empty.)
-    lower_scale: Vec<f64>,
-    upper_scale: Vec<f64>,
-    /// Rows of L with entries (ascending), rows of Lᵀ with entries (descending).
-    lower_rows: Vec<u32>,
-    upper_rows: Vec<u32>,
 }
 
 impl SparseCholesky {
@@ -84,45 +160,21 @@ impl SparseCholesky {
             }
             TriangleRows { start, entries }
         };
-        let lower = rows(&|i, j| l[(i, j)], false);
-        let upper = rows(&|i, j| l[(j, i)], true);
         let inv_diag: Vec<f64> = (0..n).map(|i| 1.0 / l[(i, i)]).collect();
-        let scale = |t: &TriangleRows| -> Vec<f64> {
-            (0..n)
-                .map(|i| {
-                    if t.row(i).is_empty() {
-                        inv_diag[i]
-                    } else {
-                        1.0
-                    }
-                })
-                .collect()
-        };
-        let with_entries = |t: &TriangleRows| -> Vec<u32> {
-            (0..n as u32)
-                .filter(|&i| !t.row(i as usize).is_empty())
-                .collect()
-        };
-        let (lower_scale, upper_scale) = (scale(&lower), scale(&upper));
-        let lower_rows = with_entries(&lower);
-        let mut upper_rows = with_entries(&upper);
-        upper_rows.reverse();
+        let lower = Substitution::new(rows(&|i, j| l[(i, j)], false), &inv_diag, false);
+        let upper = Substitution::new(rows(&|i, j| l[(j, i)], true), &inv_diag, true);
         Some(SparseCholesky {
             n,
             order: order.iter().map(|&k| k as u32).collect(),
             lower,
             upper,
             inv_diag,
-            lower_scale,
-            upper_scale,
-            lower_rows,
-            upper_rows,
         })
     }
 
     /// Off-diagonal entries of L.
     pub fn nnz(&self) -> usize {
-        self.lower.entries.len()
+        self.lower.rows.entries.len()
     }
 
     /// `x = S⁻¹ b`, using `work` (length n) as scratch.
@@ -132,35 +184,15 @@ impl SparseCholesky {
     pub fn solve(&self, b: &[f64], x: &mut [f64], work: &mut [f64]) {
         let n = self.n;
         let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
-        let (order, inv_diag) = (&self.order[..n], &self.inv_diag[..n]);
-        // L y = P b: the rows without entries at once, then the others in order (each reads
-        // only rows before it, final by then).
-        for ((yi, &k), &s) in y.iter_mut().zip(order).zip(&self.lower_scale[..n]) {
+        let order = &self.order[..n];
+        // L y = P b (the permutation and the scaling of the empty rows in one pass),
+        // Lᵀ (P x) = y, then x through the permutation.
+        for ((yi, &k), &s) in y.iter_mut().zip(order).zip(&self.lower.scale) {
             // SAFETY: order holds a permutation of 0..n.
             *yi = unsafe { *b.get_unchecked(k as usize) } * s;
         }
-        for &i in &self.lower_rows {
-            let i = i as usize;
-            let mut acc = y[i];
-            for &(j, v) in self.lower.row(i) {
-                // SAFETY: stored columns of row i of L are j < i < n = y.len().
-                acc -= v * unsafe { *y.get_unchecked(j as usize) };
-            }
-            y[i] = acc * inv_diag[i];
-        }
-        // Lᵀ (P x) = y the same way from the last row, then x through the permutation.
-        for (yi, &s) in y.iter_mut().zip(&self.upper_scale[..n]) {
-            *yi *= s;
-        }
-        for &i in &self.upper_rows {
-            let i = i as usize;
-            let mut acc = y[i];
-            for &(j, v) in self.upper.row(i) {
-                // SAFETY: stored columns of row i of Lᵀ are i < j < n.
-                acc -= v * unsafe { *y.get_unchecked(j as usize) };
-            }
-            y[i] = acc * inv_diag[i];
-        }
+        self.lower.finish(&self.inv_diag, y);
+        self.upper.apply(&self.inv_diag, y);
         for (&yi, &k) in y.iter().zip(order) {
             // SAFETY: as above.
             unsafe { *x.get_unchecked_mut(k as usize) = yi };
@@ -177,45 +209,16 @@ impl SparseCholesky {
     pub fn solve_lanes(&self, b: &[Lanes], x: &mut [Lanes], work: &mut [Lanes]) {
         let n = self.n;
         let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
-        let (order, inv_diag) = (&self.order[..n], &self.inv_diag[..n]);
-        for ((yi, &k), &s) in y.iter_mut().zip(order).zip(&self.lower_scale[..n]) {
+        let order = &self.order[..n];
+        for ((yi, &k), &s) in y.iter_mut().zip(order).zip(&self.lower.scale) {
             // SAFETY: order holds a permutation of 0..n.
             *yi = unsafe { *b.get_unchecked(k as usize) };
             for l in yi.iter_mut() {
                 *l *= s;
             }
         }
-        for &i in &self.lower_rows {
-            let i = i as usize;
-            let mut acc = y[i];
-            for &(j, v) in self.lower.row(i) {
-                // SAFETY: stored columns of row i of L are j < i < n = y.len().
-                acc = sadd(acc, -v, unsafe { *y.get_unchecked(j as usize) });
-            }
-            let d = inv_diag[i];
-            for l in acc.iter_mut() {
-                *l *= d;
-            }
-            y[i] = acc;
-        }
-        for (yi, &s) in y.iter_mut().zip(&self.upper_scale[..n]) {
-            for l in yi.iter_mut() {
-                *l *= s;
-            }
-        }
-        for &i in &self.upper_rows {
-            let i = i as usize;
-            let mut acc = y[i];
-            for &(j, v) in self.upper.row(i) {
-                // SAFETY: stored columns of row i of Lᵀ are i < j < n.
-                acc = sadd(acc, -v, unsafe { *y.get_unchecked(j as usize) });
-            }
-            let d = inv_diag[i];
-            for l in acc.iter_mut() {
-                *l *= d;
-            }
-            y[i] = acc;
-        }
+        self.lower.finish_lanes(&self.inv_diag, y);
+        self.upper.apply_lanes(&self.inv_diag, y);
         for (&yi, &k) in y.iter().zip(order) {
             // SAFETY: as above.
             unsafe { *x.get_unchecked_mut(k as usize) = yi };
