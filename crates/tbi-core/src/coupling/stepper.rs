@@ -181,7 +181,6 @@ pub struct VbiStepper<'a> {
     z: Vec<f64>,
     b: Vec<f64>,
     r_b: Vec<f64>,
-    g: Vec<f64>,
     lambda: Vec<f64>,
     s: Vec<f64>,
     /// [φu; φw] scattered over x_w (2 n_w), zero outside the active DOFs.
@@ -248,7 +247,6 @@ impl<'a> VbiStepper<'a> {
             z: zeros(n_v),
             b: zeros(n_w),
             r_b: zeros(n_m),
-            g: zeros(n_m),
             lambda: zeros(n_w),
             // p entries, and the Cholesky kernel's padding (kept zero).
             s: zeros(n_w + 3),
@@ -503,18 +501,14 @@ impl<'a> VbiStepper<'a> {
             self.scatter[n_w + self.dofs[r]] = 0.0;
         }
 
-        // r = u_b + C_b w_b + Φ_aᵀ b; g = D_b⁻¹ r.
+        // r = u_b + C_b w_b + Φ_aᵀ b; g = D_b⁻¹ r, kept in xi_new (ξ = g − D_b⁻¹ Φ_aᵀ λ below,
+        // after λ = Z⁻¹ Φ_a g has read it).
         for j in 0..n_m {
             self.r_b[j] = self.u_b[j] + ops.c_b[j] * self.w_b[j];
         }
         kernels::combine(&self.phi, n_m, p, 1.0, &self.b, &mut self.r_b);
-        for ((g, x), (&r, &d)) in self
-            .g
-            .iter_mut()
-            .zip(self.xi_new.iter_mut())
-            .zip(self.r_b.iter().zip(&ops.d_b_inv))
-        {
-            (*g, *x) = (r * d, r * d);
+        for ((x, &r), &d) in self.xi_new.iter_mut().zip(&self.r_b).zip(&ops.d_b_inv) {
+            *x = r * d;
         }
 
         if p > 0 {
@@ -529,7 +523,7 @@ impl<'a> VbiStepper<'a> {
                 &mut self.z_buf,
                 ps,
             );
-            kernels::project(&self.phi, n_m, p, &self.g, &mut self.lambda);
+            kernels::project(&self.phi, n_m, p, &self.xi_new, &mut self.lambda);
             if !kernels::cholesky(&mut self.z_buf, p, ps, &mut self.inv_diag, &mut self.s) {
                 return Err(Error::invalid(
                     format!("coupled system at step {n1}"),
