@@ -121,9 +121,8 @@ impl CoupledOperators {
         // stored entries of Aᵀ (two dense products of the setup otherwise).
         let mut g = DMatrix::zeros(n_v, n_w);
         let mut work = vec![0.0; n_v];
-        for (a_col, mut g_col) in a.column_iter().zip(g.column_iter_mut()) {
-            let rhs: Vec<f64> = a_col.iter().copied().collect();
-            factor.solve(&rhs, g_col.as_mut_slice(), &mut work);
+        for (c, mut g_col) in g.column_iter_mut().enumerate() {
+            factor.solve(a.column(c).as_slice(), g_col.as_mut_slice(), &mut work);
         }
         let coupling_t = SparseRows::from_dense_transposed(&a);
         let mut e = w;
