@@ -503,8 +503,9 @@ impl<'a> VbiStepper<'a> {
 
         // r = u_b + C_b w_b + Φ_aᵀ b; g = D_b⁻¹ r, kept in xi_new (ξ = g − D_b⁻¹ Φ_aᵀ λ below,
         // after λ = Z⁻¹ Φ_a g has read it).
-        for j in 0..n_m {
-            self.r_b[j] = self.u_b[j] + ops.c_b[j] * self.w_b[j];
+        let bridge_history = self.u_b.iter().zip(&ops.c_b).zip(&self.w_b);
+        for (r, ((&u, &c), &w)) in self.r_b.iter_mut().zip(bridge_history) {
+            *r = u + c * w;
         }
         kernels::combine(&self.phi, n_m, p, 1.0, &self.b, &mut self.r_b);
         for ((x, &r), &d) in self.xi_new.iter_mut().zip(&self.r_b).zip(&ops.d_b_inv) {
