@@ -11,8 +11,10 @@
 //!
 //! Eliminating x_v (Schur complement onto the modes) leaves
 //! `(D_b + Φᵀ E Φ) ξ = R_b − Φᵀ Aᵀ S_vv⁻¹ R_v` with the constant `E = W − Aᵀ S_vv⁻¹ A`
-//! (n_w × n_w) and `x_v = S_vv⁻¹ R_v − G Φ ξ`, `G = S_vv⁻¹ A` (n_v × n_w). Only the rows of Φ
-//! of the wheelsets on the bridge are non-zero, so per step only those enter.
+//! (n_w × n_w) and `x_v = S_vv⁻¹ (R_v − A Φ ξ)`. Only the rows of Φ of the wheelsets on the
+//! bridge are non-zero, so per step only those enter. With the sparse factor
+//! P S_vv Pᵀ = L Lᵀ and F = L⁻¹ P A (a few entries per column): y = L⁻¹ P R_v,
+//! Aᵀ S_vv⁻¹ R_v = Fᵀ y, x_v = Pᵀ L⁻ᵀ (y − F Φ ξ) and E = W − Fᵀ F, one solve per step.
 //!
 //! Every vehicle block acts on the hinge coordinates q, x_v = T q
 //! ([`super::hinge_coordinates`]; T = I for trains without hinges): M_v, C_v, K_v stand for
@@ -62,12 +64,12 @@ pub struct CoupledOperators {
     pub(crate) gravity_w: Vec<f64>,
     /// Sparse Cholesky factor of S_vv.
     pub(crate) s_vv: SparseCholesky,
-    /// G = S_vv⁻¹ A, column-major n_v × n_w, columns in contact order (2k: z of wheelset k,
-    /// 2k + 1: its θx), so the wheelsets on the bridge are one block of columns.
-    pub(crate) g: Vec<f64>,
-    /// The z columns of G only, one per wheelset.
-    pub(crate) g_bounce: Vec<f64>,
-    /// E = W − Aᵀ S_vv⁻¹ A (n_w × n_w, symmetric positive definite).
+    /// Rows of Fᵀ, F = L⁻¹ P A (n_v × n_w, rows in the factor's elimination order; P S_vv Pᵀ
+    /// = L Lᵀ): with y = L⁻¹ P R_v, (Aᵀ S_vv⁻¹ R_v)_d = f_d · y and S_vv⁻¹ A c = Pᵀ L⁻ᵀ (F c),
+    /// so the step needs only the few entries of the contact DOFs' rows (not the dense
+    /// S_vv⁻¹ A, which does not stay in cache with the rest of the step).
+    pub(crate) coupling_forward: SparseRows,
+    /// E = W − Aᵀ S_vv⁻¹ A = W − Fᵀ F (n_w × n_w, symmetric positive definite).
     pub(crate) e: DMatrix<f64>,
     /// Modal damping 2ζω (unit modal mass).
     pub(crate) c_b: Vec<f64>,
@@ -117,22 +119,18 @@ impl CoupledOperators {
             )
         };
         let factor = SparseCholesky::new(&s_vv).ok_or_else(not_spd)?;
-        // G = S_vv⁻¹ A column by column with the sparse factor, E = W − Aᵀ G over the
-        // stored entries of Aᵀ (two dense products of the setup otherwise).
-        let mut g = DMatrix::zeros(n_v, n_w);
-        let mut work = vec![0.0; n_v];
-        for (c, mut g_col) in g.column_iter_mut().enumerate() {
-            factor.solve(a.column(c).as_slice(), g_col.as_mut_slice(), &mut work);
-        }
-        let coupling_t = SparseRows::from_dense_transposed(&a);
-        let mut e = w;
-        for i in 0..n_w {
-            for (k, v) in coupling_t.row_entries(i) {
-                for j in 0..n_w {
-                    e[(i, j)] -= v * g[(k, j)];
-                }
+        // F = L⁻¹ P A (P S_vv Pᵀ = L Lᵀ) column by column with the sparse factor; then
+        // Aᵀ S_vv⁻¹ A = Fᵀ F, so E = W − Fᵀ F.
+        let mut forward_t = DMatrix::zeros(n_w, n_v);
+        let mut column = vec![0.0; n_v];
+        for c in 0..n_w {
+            factor.forward(a.column(c).as_slice(), &mut column);
+            for (k, &v) in column.iter().enumerate() {
+                forward_t[(c, k)] = v;
             }
         }
+        let coupling_t = SparseRows::from_dense_transposed(&a);
+        let e = w - &forward_t * forward_t.transpose();
         if e.clone().cholesky().is_none() {
             return Err(Error::invalid(
                 format!("train {}", train.name()),
@@ -184,19 +182,7 @@ impl CoupledOperators {
             gravity_v: m.gravity_v.iter().copied().collect(),
             gravity_w: m.gravity_w.iter().copied().collect(),
             s_vv: factor,
-            g: train
-                .dof_map()
-                .wheelsets
-                .iter()
-                .flat_map(|w| [w.bounce_dof, w.roll_dof])
-                .flat_map(|d| g.column(d).iter().copied().collect::<Vec<_>>())
-                .collect(),
-            g_bounce: train
-                .dof_map()
-                .wheelsets
-                .iter()
-                .flat_map(|w| g.column(w.bounce_dof).iter().copied().collect::<Vec<_>>())
-                .collect(),
+            coupling_forward: SparseRows::from_dense(&forward_t),
             e,
             c_b,
             d_b_inv,
@@ -218,23 +204,6 @@ impl CoupledOperators {
     /// The vehicle coordinates the blocks act on, x_v = T q.
     pub fn coordinates(&self) -> &HingeCoordinates {
         &self.coords
-    }
-
-    /// `out = S_vv⁻¹ r` (sparse triangular solves; `work` has length n_v).
-    #[inline]
-    pub(crate) fn solve_vehicle(&self, r: &[f64], out: &mut [f64], work: &mut [f64]) {
-        self.s_vv.solve(r, out, work);
-    }
-
-    /// Columns of G = S_vv⁻¹ A of the wheelsets `first..last`: z and θx of each (contact
-    /// order), or only z (`bounce_only`, for a track whose two rails are one rail line).
-    #[inline]
-    pub(crate) fn g_columns(&self, first: usize, last: usize, bounce_only: bool) -> &[f64] {
-        if bounce_only {
-            &self.g_bounce[first * self.n_v..last * self.n_v]
-        } else {
-            &self.g[2 * first * self.n_v..2 * last * self.n_v]
-        }
     }
 
     /// `(E_aa)⁻¹` for the listed x_w DOFs (a principal submatrix of an SPD matrix).

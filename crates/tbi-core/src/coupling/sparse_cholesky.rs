@@ -182,19 +182,37 @@ impl SparseCholesky {
     /// # Panics
     /// If `b`, `x` or `work` is shorter than n.
     pub fn solve(&self, b: &[f64], x: &mut [f64], work: &mut [f64]) {
+        self.forward(b, work);
+        self.backward(work, x);
+    }
+
+    /// The first half of [`SparseCholesky::solve`]: `y = L⁻¹ P b` (y in elimination order).
+    ///
+    /// # Panics
+    /// If `b` or `y` is shorter than n.
+    #[inline]
+    pub fn forward(&self, b: &[f64], y: &mut [f64]) {
         let n = self.n;
-        let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
-        let order = &self.order[..n];
-        // L y = P b (the permutation and the scaling of the empty rows in one pass),
-        // Lᵀ (P x) = y, then x through the permutation.
-        for ((yi, &k), &s) in y.iter_mut().zip(order).zip(&self.lower.scale) {
+        let (b, y) = (&b[..n], &mut y[..n]);
+        // The permutation and the scaling of the empty rows in one pass.
+        for ((yi, &k), &s) in y.iter_mut().zip(&self.order[..n]).zip(&self.lower.scale) {
             // SAFETY: order holds a permutation of 0..n.
             *yi = unsafe { *b.get_unchecked(k as usize) } * s;
         }
         self.lower.finish(&self.inv_diag, y);
+    }
+
+    /// The second half of [`SparseCholesky::solve`]: `x = Pᵀ L⁻ᵀ y` (y is overwritten).
+    ///
+    /// # Panics
+    /// If `y` or `x` is shorter than n.
+    #[inline]
+    pub fn backward(&self, y: &mut [f64], x: &mut [f64]) {
+        let n = self.n;
+        let (y, x) = (&mut y[..n], &mut x[..n]);
         self.upper.apply(&self.inv_diag, y);
-        for (&yi, &k) in y.iter().zip(order) {
-            // SAFETY: as above.
+        for (&yi, &k) in y.iter().zip(&self.order[..n]) {
+            // SAFETY: order holds a permutation of 0..n.
             unsafe { *x.get_unchecked_mut(k as usize) = yi };
         }
     }

@@ -13,7 +13,8 @@
 //! R_v = P_t + M_v u_v + C_v w_v + C_vw φw,        P_t = P_v − C_vw T η̇ − K_vw T η   (Eq. 11)
 //! R_b = u_b + C_b w_b + Φ_aᵀ [P_b + M_w φu + C_w φw + C_vwᵀ w_v]_a,
 //!                                  P_b = P_w − M_w T η̈ − C_w T η̇ − K_w T η         (Eq. 12)
-//! z = S_vv⁻¹ R_v,   r = R_b − Φ_aᵀ (Aᵀ z)_a,   (D_b + Φ_aᵀ E_aa Φ_a) ξ = r,   x_v = z − G_a Φ_a ξ
+//! y = L⁻¹ P R_v,   r = R_b − Φ_aᵀ (Fᵀ y)_a,   (D_b + Φ_aᵀ E_aa Φ_a) ξ = r,
+//! x_v = Pᵀ L⁻ᵀ (y − F_a Φ_a ξ)        (P S_vv Pᵀ = L Lᵀ, F = L⁻¹ P A: x_v = S_vv⁻¹ (R_v − A_a Φ_a ξ))
 //! ```
 //!
 //! The modal system is solved by the Woodbury identity on the p = 2·(wheelsets on the bridge)
@@ -178,7 +179,8 @@ pub struct VbiStepper<'a> {
     phi_u: Vec<f64>,
     phi_w: Vec<f64>,
     r_v: Vec<f64>,
-    z: Vec<f64>,
+    /// L⁻¹ P R_v, then L⁻¹ P (R_v − A_a Φ_a ξ) (the vehicle solve's two halves).
+    y_v: Vec<f64>,
     b: Vec<f64>,
     r_b: Vec<f64>,
     lambda: Vec<f64>,
@@ -244,7 +246,7 @@ impl<'a> VbiStepper<'a> {
             phi_u: zeros(n_w),
             phi_w: zeros(n_w),
             r_v: zeros(n_v),
-            z: zeros(n_v),
+            y_v: zeros(n_v),
             b: zeros(n_w),
             r_b: zeros(n_m),
             lambda: zeros(n_w),
@@ -466,7 +468,7 @@ impl<'a> VbiStepper<'a> {
         kernels::project(&self.phi, n_m, p, &self.u_b, &mut self.phi_u);
         kernels::project(&self.phi, n_m, p, &self.w_b, &mut self.phi_w);
 
-        // R_v (Eq. 11 plus the Newmark history terms) and z = S_vv⁻¹ R_v.
+        // R_v (Eq. 11 plus the Newmark history terms) and y = L⁻¹ P R_v.
         if self.irregular {
             self.r_v.copy_from_slice(&ops.gravity_v);
             ops.wheelsets_on_vehicle
@@ -481,9 +483,9 @@ impl<'a> VbiStepper<'a> {
             ops.damping_vw_t
                 .scatter_row(self.dofs[r], self.phi_w[r], &mut self.r_v);
         }
-        ops.solve_vehicle(&self.r_v, &mut self.z, &mut self.xv_new);
+        ops.s_vv.forward(&self.r_v, &mut self.y_v);
 
-        // Contact-row loads b = [P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ z]_a.
+        // Contact-row loads b = [P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ S_vv⁻¹ R_v]_a.
         for r in 0..p {
             self.scatter[self.dofs[r]] = self.phi_u[r];
             self.scatter[n_w + self.dofs[r]] = self.phi_w[r];
@@ -494,7 +496,7 @@ impl<'a> VbiStepper<'a> {
             self.b[r] = self.wheelset_gravity_load(d)
                 + ops.history_w.row_dot(d, &self.scatter)
                 + ops.damping_vw_t.row_dot(d, w_v)
-                - ops.coupling_t.row_dot(d, &self.z);
+                - ops.coupling_forward.row_dot(d, &self.y_v);
         }
         for r in 0..p {
             self.scatter[self.dofs[r]] = 0.0;
@@ -555,17 +557,12 @@ impl<'a> VbiStepper<'a> {
             }
         }
 
-        // x_v = z − G_a Φ_a ξ.
-        self.xv_new.copy_from_slice(&self.z);
-        let (first, last) = self.active;
-        kernels::combine(
-            ops.g_columns(first, last, self.single_rail),
-            n_v,
-            p,
-            -1.0,
-            &self.s,
-            &mut self.xv_new,
-        );
+        // x_v = Pᵀ L⁻ᵀ (y − F_a Φ_a ξ).
+        for r in 0..p {
+            ops.coupling_forward
+                .scatter_row(self.dofs[r], -self.s[r], &mut self.y_v);
+        }
+        ops.s_vv.backward(&mut self.y_v, &mut self.xv_new);
 
         {
             let (x, rest) = self.veh.split_at_mut(n_v);
