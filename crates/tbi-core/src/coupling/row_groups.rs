@@ -107,10 +107,21 @@ impl RowGroups {
         self.mul_offset_with(c, y, |g| unsafe { self.group_sums_avx2(x, g) });
     }
 
+    // Whole groups take four rows per pass (one vector add and store); only the last group
+    // of a row count that is not a multiple of four goes row by row. The same sums either way.
     #[inline(always)]
     fn mul_add_with(&self, s: f64, y: &mut [f64], sums: impl Fn(usize) -> [f64; 4]) {
-        for (g, y_rows) in y[..self.n_rows].chunks_mut(4).enumerate() {
-            for (yi, v) in y_rows.iter_mut().zip(sums(g)) {
+        let mut groups = y[..self.n_rows].chunks_exact_mut(4);
+        let whole = groups.len();
+        for (g, y_rows) in (&mut groups).enumerate() {
+            let v = sums(g);
+            for m in 0..4 {
+                y_rows[m] += s * v[m];
+            }
+        }
+        let rest = groups.into_remainder();
+        if !rest.is_empty() {
+            for (yi, v) in rest.iter_mut().zip(sums(whole)) {
                 *yi += s * v;
             }
         }
@@ -118,11 +129,18 @@ impl RowGroups {
 
     #[inline(always)]
     fn mul_offset_with(&self, c: &[f64], y: &mut [f64], sums: impl Fn(usize) -> [f64; 4]) {
-        let rows = y[..self.n_rows]
-            .chunks_mut(4)
-            .zip(c[..self.n_rows].chunks(4));
-        for (g, (y_rows, c_rows)) in rows.enumerate() {
-            for ((yi, v), &ci) in y_rows.iter_mut().zip(sums(g)).zip(c_rows) {
+        let mut groups = y[..self.n_rows].chunks_exact_mut(4);
+        let mut offsets = c[..self.n_rows].chunks_exact(4);
+        let whole = groups.len();
+        for (g, (y_rows, c_rows)) in (&mut groups).zip(&mut offsets).enumerate() {
+            let v = sums(g);
+            for m in 0..4 {
+                y_rows[m] = v[m] + c_rows[m];
+            }
+        }
+        let rest = groups.into_remainder();
+        if !rest.is_empty() {
+            for ((yi, &ci), v) in rest.iter_mut().zip(offsets.remainder()).zip(sums(whole)) {
                 *yi = v + ci;
             }
         }
