@@ -45,12 +45,16 @@ impl TriangleRows {
 /// the factor). A row without off-diagonal entries is solved at once, y_i = y_i / T_ii: in one
 /// vectorisable pass over all rows by `scale` (1/T_ii there, 1 where the row has entries);
 /// only the rows in `sequential`, in their order of solution, remain for the dependent pass.
-/// (HSLM-A10 in hinge coordinates: 50 of the 87 rows of L and 36 of Lᵀ are empty.)
+/// (HSLM-A10 in hinge coordinates: 50 of the 87 rows of L and 36 of Lᵀ are empty.) Those
+/// rows and their entries are stored flat in that order, so the dependent pass reads two
+/// streams front to back.
 #[derive(Debug, Clone)]
 struct Substitution {
-    rows: TriangleRows,
     scale: Vec<f64>,
-    sequential: Vec<u32>,
+    /// The rows with entries in their order of solution: (row, number of entries, 1/T_ii).
+    sequential: Vec<(u32, u32, f64)>,
+    /// Their entries (column, value), row after row.
+    entries: Vec<(u32, f64)>,
 }
 
 impl Substitution {
@@ -61,73 +65,79 @@ impl Substitution {
         let scale = (0..n)
             .map(|i| if empty(i) { inv_diag[i] } else { 1.0 })
             .collect();
-        let mut sequential: Vec<u32> = (0..n as u32).filter(|&i| !empty(i as usize)).collect();
+        let mut order: Vec<usize> = (0..n).filter(|&i| !empty(i)).collect();
         if backward {
-            sequential.reverse();
+            order.reverse();
         }
+        let sequential = order
+            .iter()
+            .map(|&i| (i as u32, rows.row(i).len() as u32, inv_diag[i]))
+            .collect();
+        let entries = order.iter().flat_map(|&i| rows.row(i).iter().copied()).collect();
         Substitution {
-            rows,
             scale,
             sequential,
+            entries,
         }
     }
 
     /// The substitution on `y`.
     #[inline(always)]
-    fn apply(&self, inv_diag: &[f64], y: &mut [f64]) {
+    fn apply(&self, y: &mut [f64]) {
         for (yi, &s) in y[..self.scale.len()].iter_mut().zip(&self.scale) {
             *yi *= s;
         }
-        self.finish(inv_diag, y);
+        self.finish(y);
     }
 
     /// The rows with entries, on `y` already scaled by `scale` (each row reads only rows
     /// solved before it, final by then).
     #[inline(always)]
-    fn finish(&self, inv_diag: &[f64], y: &mut [f64]) {
-        for &i in &self.sequential {
-            let i = i as usize;
-            let mut acc = y[i];
-            for &(j, v) in self.rows.row(i) {
-                // SAFETY: stored columns are row indices < n = y.len().
+    fn finish(&self, y: &mut [f64]) {
+        assert!(y.len() >= self.scale.len(), "vector shorter than the factor");
+        let mut entries = self.entries.iter();
+        for &(i, len, inv) in &self.sequential {
+            // SAFETY: stored rows and columns are indices < n <= y.len() (asserted above).
+            let mut acc = unsafe { *y.get_unchecked(i as usize) };
+            for &(j, v) in entries.by_ref().take(len as usize) {
                 acc -= v * unsafe { *y.get_unchecked(j as usize) };
             }
-            y[i] = acc * inv_diag[i];
+            unsafe { *y.get_unchecked_mut(i as usize) = acc * inv };
         }
     }
 
     /// [`Substitution::apply`] per lane.
     #[inline(always)]
-    fn apply_lanes(&self, inv_diag: &[f64], y: &mut [Lanes]) {
+    fn apply_lanes(&self, y: &mut [Lanes]) {
         for (yi, &s) in y[..self.scale.len()].iter_mut().zip(&self.scale) {
             for l in yi.iter_mut() {
                 *l *= s;
             }
         }
-        self.finish_lanes(inv_diag, y);
+        self.finish_lanes(y);
     }
 
     /// [`Substitution::finish`] per lane.
     #[inline(always)]
-    fn finish_lanes(&self, inv_diag: &[f64], y: &mut [Lanes]) {
-        for &i in &self.sequential {
-            let i = i as usize;
-            let mut acc = y[i];
-            for &(j, v) in self.rows.row(i) {
-                // SAFETY: stored columns are row indices < n = y.len().
+    fn finish_lanes(&self, y: &mut [Lanes]) {
+        assert!(y.len() >= self.scale.len(), "vector shorter than the factor");
+        let mut entries = self.entries.iter();
+        for &(i, len, inv) in &self.sequential {
+            // SAFETY: as in `finish`.
+            let mut acc = unsafe { *y.get_unchecked(i as usize) };
+            for &(j, v) in entries.by_ref().take(len as usize) {
                 acc = sadd(acc, -v, unsafe { *y.get_unchecked(j as usize) });
             }
-            let d = inv_diag[i];
             for l in acc.iter_mut() {
-                *l *= d;
+                *l *= inv;
             }
-            y[i] = acc;
+            unsafe { *y.get_unchecked_mut(i as usize) = acc };
         }
     }
 }
 
 /// `P S Pᵀ = L Lᵀ`: L by rows (for L y = P b) and by columns (the rows of Lᵀ, for
-/// Lᵀ (P x) = y), and 1/L_ii.
+/// Lᵀ (P x) = y), each with its 1/L_ii.
 #[derive(Debug, Clone)]
 pub struct SparseCholesky {
     n: usize,
@@ -135,7 +145,6 @@ pub struct SparseCholesky {
     order: Vec<u32>,
     lower: Substitution,
     upper: Substitution,
-    inv_diag: Vec<f64>,
 }
 
 impl SparseCholesky {
@@ -168,13 +177,12 @@ impl SparseCholesky {
             order: order.iter().map(|&k| k as u32).collect(),
             lower,
             upper,
-            inv_diag,
         })
     }
 
     /// Off-diagonal entries of L.
     pub fn nnz(&self) -> usize {
-        self.lower.rows.entries.len()
+        self.lower.entries.len()
     }
 
     /// `x = S⁻¹ b`, using `work` (length n) as scratch.
@@ -199,7 +207,7 @@ impl SparseCholesky {
             // SAFETY: order holds a permutation of 0..n.
             *yi = unsafe { *b.get_unchecked(k as usize) } * s;
         }
-        self.lower.finish(&self.inv_diag, y);
+        self.lower.finish(y);
     }
 
     /// The second half of [`SparseCholesky::solve`]: `x = Pᵀ L⁻ᵀ y` (y is overwritten).
@@ -210,7 +218,7 @@ impl SparseCholesky {
     pub fn backward(&self, y: &mut [f64], x: &mut [f64]) {
         let n = self.n;
         let (y, x) = (&mut y[..n], &mut x[..n]);
-        self.upper.apply(&self.inv_diag, y);
+        self.upper.apply(y);
         for (&yi, &k) in y.iter().zip(&self.order[..n]) {
             // SAFETY: order holds a permutation of 0..n.
             unsafe { *x.get_unchecked_mut(k as usize) = yi };
@@ -235,8 +243,8 @@ impl SparseCholesky {
                 *l *= s;
             }
         }
-        self.lower.finish_lanes(&self.inv_diag, y);
-        self.upper.apply_lanes(&self.inv_diag, y);
+        self.lower.finish_lanes(y);
+        self.upper.apply_lanes(y);
         for (&yi, &k) in y.iter().zip(order) {
             // SAFETY: as above.
             unsafe { *x.get_unchecked_mut(k as usize) = yi };
