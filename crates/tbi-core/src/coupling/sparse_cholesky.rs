@@ -73,7 +73,10 @@ impl Substitution {
             .iter()
             .map(|&i| (i as u32, rows.row(i).len() as u32, inv_diag[i]))
             .collect();
-        let entries = order.iter().flat_map(|&i| rows.row(i).iter().copied()).collect();
+        let entries = order
+            .iter()
+            .flat_map(|&i| rows.row(i).iter().copied())
+            .collect();
         Substitution {
             scale,
             sequential,
@@ -94,7 +97,10 @@ impl Substitution {
     /// solved before it, final by then).
     #[inline(always)]
     fn finish(&self, y: &mut [f64]) {
-        assert!(y.len() >= self.scale.len(), "vector shorter than the factor");
+        assert!(
+            y.len() >= self.scale.len(),
+            "vector shorter than the factor"
+        );
         let mut entries = self.entries.iter();
         for &(i, len, inv) in &self.sequential {
             // SAFETY: stored rows and columns are indices < n <= y.len() (asserted above).
@@ -120,7 +126,10 @@ impl Substitution {
     /// [`Substitution::finish`] per lane.
     #[inline(always)]
     fn finish_lanes(&self, y: &mut [Lanes]) {
-        assert!(y.len() >= self.scale.len(), "vector shorter than the factor");
+        assert!(
+            y.len() >= self.scale.len(),
+            "vector shorter than the factor"
+        );
         let mut entries = self.entries.iter();
         for &(i, len, inv) in &self.sequential {
             // SAFETY: as in `finish`.

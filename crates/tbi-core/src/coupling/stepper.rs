@@ -162,6 +162,11 @@ pub struct VbiStepper<'a> {
     inv_diag: Vec<f64>,
     /// [Φ_a ξ; Φ_a ξ̇; Φ_a ξ̈] (3 p) at the current step, for the wheel forces.
     phi_state: Vec<f64>,
+    /// The wheel-force terms of the wheelsets on the bridge, (x_w DOF, index in phi_state,
+    /// entry of [K_w C_w M_w]): the columns of the contact DOFs listed once per set.
+    force_terms: Vec<(u32, u32, f64)>,
+    /// Wheelset k has the x_w DOFs (2k, 2k + 1): the wheel forces come pair by pair.
+    paired_dofs: bool,
     /// Φ_a rows as columns (n_m × p, column-major), and the same scaled by D_b⁻¹.
     phi: Vec<f64>,
     phi_scaled: Vec<f64>,
@@ -234,6 +239,13 @@ impl<'a> VbiStepper<'a> {
             z_buf: zeros(n_w * kernels::padded_stride(n_w)),
             inv_diag: zeros(n_w),
             phi_state: zeros(6 * n_w),
+            force_terms: Vec::new(),
+            paired_dofs: map
+                .wheelsets
+                .iter()
+                .enumerate()
+                .all(|(k, w)| [w.bounce_dof, w.roll_dof] == [2 * k, 2 * k + 1])
+                && 2 * map.wheelsets.len() == n_w,
             phi: zeros(n_m * n_w),
             phi_scaled: zeros(n_m * n_w),
             right: RailTable::new(geo.right),
@@ -417,6 +429,16 @@ impl<'a> VbiStepper<'a> {
             &mut self.dofs,
         );
         self.e_inv = self.ops.e_inverse(&self.dofs)?;
+        let (n_w, p) = (self.ops.n_w, self.dofs.len());
+        self.force_terms.clear();
+        for order in 0..3 {
+            for (r, &d) in self.dofs.iter().enumerate() {
+                let column = self.ops.wheelset_columns.row_entries(order * n_w + d);
+                let src = (order * p + r) as u32;
+                self.force_terms
+                    .extend(column.map(|(j, v)| (j as u32, src, v)));
+            }
+        }
         Ok(())
     }
 
@@ -664,19 +686,25 @@ impl<'a> VbiStepper<'a> {
         if self.irregular {
             ops.wheelset.mul_add(1.0, &self.eta, &mut self.force);
         }
-        let p = self.dofs.len();
-        for order in 0..3 {
-            let phi_q = &self.phi_state[order * p..(order + 1) * p];
-            for (&d, &v) in self.dofs.iter().zip(phi_q) {
-                ops.wheelset_columns
-                    .scatter_row(order * n_w + d, v, &mut self.force);
-            }
+        let (force, phi_state) = (
+            &mut self.force[..n_w],
+            &self.phi_state[..3 * self.dofs.len()],
+        );
+        // The Φ_a parts, column by column of the contact rows (as listed by set_active).
+        for &(j, src, v) in &self.force_terms {
+            force[j as usize] += phi_state[src as usize] * v;
         }
         let lever = 0.5 / self.geo.half_gauge;
-        for (k, &[dz, dr]) in self.wheelset_dofs.iter().enumerate() {
-            let (fz, mx) = (self.force[dz], self.force[dr]);
-            out[2 * k] = 0.5 * fz - mx * lever;
-            out[2 * k + 1] = 0.5 * fz + mx * lever;
+        let out = &mut out[..2 * self.wheelset_dofs.len()];
+        if self.paired_dofs {
+            for (o, f) in out.chunks_exact_mut(2).zip(force.chunks_exact(2)) {
+                (o[0], o[1]) = (0.5 * f[0] - f[1] * lever, 0.5 * f[0] + f[1] * lever);
+            }
+            return;
+        }
+        for (o, &[dz, dr]) in out.chunks_exact_mut(2).zip(&self.wheelset_dofs) {
+            let (fz, mx) = (force[dz], force[dr]);
+            (o[0], o[1]) = (0.5 * fz - mx * lever, 0.5 * fz + mx * lever);
         }
     }
 }
