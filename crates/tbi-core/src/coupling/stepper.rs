@@ -181,8 +181,8 @@ pub struct VbiStepper<'a> {
     uw_v: Vec<f64>,
     u_b: Vec<f64>,
     w_b: Vec<f64>,
-    phi_u: Vec<f64>,
-    phi_w: Vec<f64>,
+    /// [φu; φw] = Φ_a [u_b, w_b] (p each, φw from index p).
+    phi_uw: Vec<f64>,
     r_v: Vec<f64>,
     /// L⁻¹ P R_v, then L⁻¹ P (R_v − A_a Φ_a ξ) (the vehicle solve's two halves).
     y_v: Vec<f64>,
@@ -190,8 +190,15 @@ pub struct VbiStepper<'a> {
     r_b: Vec<f64>,
     lambda: Vec<f64>,
     s: Vec<f64>,
-    /// [φu; φw] scattered over x_w (2 n_w), zero outside the active DOFs.
-    scatter: Vec<f64>,
+    /// The sparse blocks the contact rows take, restricted to the wheelsets on the bridge and
+    /// listed by `set_active` in the order of their stored entries (the sums and scatters
+    /// are those of the full rows less products with zero):
+    /// [M_w C_w] of contact row r as `(index in phi_uw, entry)`, rows split at `history_span`;
+    history_terms: Vec<(u32, f64)>,
+    history_span: Vec<u32>,
+    /// C_vw φw into R_v and −A Φ_a ξ into L⁻¹ P R_v (F's rows) as `(target, contact row, entry)`.
+    damping_terms: Vec<(u32, u32, f64)>,
+    forward_terms: Vec<(u32, u32, f64)>,
     xv_new: Vec<f64>,
     xi_new: Vec<f64>,
     force: Vec<f64>,
@@ -255,8 +262,7 @@ impl<'a> VbiStepper<'a> {
             uw_v: zeros(2 * n_v),
             u_b: zeros(n_m),
             w_b: zeros(n_m),
-            phi_u: zeros(n_w),
-            phi_w: zeros(n_w),
+            phi_uw: zeros(2 * n_w),
             r_v: zeros(n_v),
             y_v: zeros(n_v),
             b: zeros(n_w),
@@ -264,7 +270,10 @@ impl<'a> VbiStepper<'a> {
             lambda: zeros(n_w),
             // p entries, and the Cholesky kernel's padding (kept zero).
             s: zeros(n_w + 3),
-            scatter: zeros(2 * n_w),
+            history_terms: Vec::new(),
+            history_span: vec![0],
+            damping_terms: Vec::new(),
+            forward_terms: Vec::new(),
             xv_new: zeros(n_v),
             xi_new: zeros(n_m),
             force: zeros(n_w),
@@ -430,6 +439,32 @@ impl<'a> VbiStepper<'a> {
         );
         self.e_inv = self.ops.e_inverse(&self.dofs)?;
         let (n_w, p) = (self.ops.n_w, self.dofs.len());
+        let contact_row = |dofs: &[usize], dof: usize| dofs.iter().position(|&d| d == dof);
+        self.history_terms.clear();
+        self.history_span.clear();
+        self.history_span.push(0);
+        for &d in &self.dofs {
+            // Columns of [M_w C_w]: DOF c of the φu block, or DOF c − n_w of the φw block.
+            for (c, v) in self.ops.history_w.row_entries(d) {
+                let (dof, base) = if c < n_w { (c, 0) } else { (c - n_w, p) };
+                if let Some(r) = contact_row(&self.dofs, dof) {
+                    self.history_terms.push(((base + r) as u32, v));
+                }
+            }
+            self.history_span.push(self.history_terms.len() as u32);
+        }
+        let listed = |rows: &super::sparse::SparseRows, dofs: &[usize], out: &mut Vec<_>| {
+            out.clear();
+            for (r, &d) in dofs.iter().enumerate() {
+                out.extend(rows.row_entries(d).map(|(j, v)| (j as u32, r as u32, v)));
+            }
+        };
+        listed(&self.ops.damping_vw_t, &self.dofs, &mut self.damping_terms);
+        listed(
+            &self.ops.coupling_forward,
+            &self.dofs,
+            &mut self.forward_terms,
+        );
         self.force_terms.clear();
         for order in 0..3 {
             for (r, &d) in self.dofs.iter().enumerate() {
@@ -487,8 +522,9 @@ impl<'a> VbiStepper<'a> {
             &mut self.u_b,
             &mut self.w_b,
         );
-        kernels::project(&self.phi, n_m, p, &self.u_b, &mut self.phi_u);
-        kernels::project(&self.phi, n_m, p, &self.w_b, &mut self.phi_w);
+        let (phi_u, phi_w) = self.phi_uw[..2 * p].split_at_mut(p);
+        kernels::project(&self.phi, n_m, p, &self.u_b, phi_u);
+        kernels::project(&self.phi, n_m, p, &self.w_b, phi_w);
 
         // R_v (Eq. 11 plus the Newmark history terms) and y = L⁻¹ P R_v.
         if self.irregular {
@@ -501,28 +537,23 @@ impl<'a> VbiStepper<'a> {
             ops.history_v
                 .mul_offset(&self.uw_v, &ops.gravity_v, &mut self.r_v);
         }
-        for r in 0..p {
-            ops.damping_vw_t
-                .scatter_row(self.dofs[r], self.phi_w[r], &mut self.r_v);
+        let phi_w = &self.phi_uw[p..2 * p];
+        for &(j, r, v) in &self.damping_terms {
+            self.r_v[j as usize] += phi_w[r as usize] * v;
         }
         ops.s_vv.forward(&self.r_v, &mut self.y_v);
 
         // Contact-row loads b = [P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ S_vv⁻¹ R_v]_a.
-        for r in 0..p {
-            self.scatter[self.dofs[r]] = self.phi_u[r];
-            self.scatter[n_w + self.dofs[r]] = self.phi_w[r];
-        }
         let w_v = &self.uw_v[n_v..];
         for r in 0..p {
             let d = self.dofs[r];
-            self.b[r] = self.wheelset_gravity_load(d)
-                + ops.history_w.row_dot(d, &self.scatter)
-                + ops.damping_vw_t.row_dot(d, w_v)
+            let span = self.history_span[r] as usize..self.history_span[r + 1] as usize;
+            let mut history = 0.0;
+            for &(src, v) in &self.history_terms[span] {
+                history += v * self.phi_uw[src as usize];
+            }
+            self.b[r] = self.wheelset_gravity_load(d) + history + ops.damping_vw_t.row_dot(d, w_v)
                 - ops.coupling_forward.row_dot(d, &self.y_v);
-        }
-        for r in 0..p {
-            self.scatter[self.dofs[r]] = 0.0;
-            self.scatter[n_w + self.dofs[r]] = 0.0;
         }
 
         // r = u_b + C_b w_b + Φ_aᵀ b; g = D_b⁻¹ r, kept in xi_new (ξ = g − D_b⁻¹ Φ_aᵀ λ below,
@@ -574,15 +605,14 @@ impl<'a> VbiStepper<'a> {
             for r in 0..p {
                 let s = self.s[r];
                 x[r] = s;
-                v[r] = nk.a1 * s - self.phi_w[r];
-                a[r] = nk.a0 * s - self.phi_u[r];
+                v[r] = nk.a1 * s - self.phi_uw[p + r];
+                a[r] = nk.a0 * s - self.phi_uw[r];
             }
         }
 
         // x_v = Pᵀ L⁻ᵀ (y − F_a Φ_a ξ).
-        for r in 0..p {
-            ops.coupling_forward
-                .scatter_row(self.dofs[r], -self.s[r], &mut self.y_v);
+        for &(j, r, v) in &self.forward_terms {
+            self.y_v[j as usize] += -self.s[r as usize] * v;
         }
         ops.s_vv.backward(&mut self.y_v, &mut self.xv_new);
 
