@@ -21,8 +21,9 @@
 //! contact rows (p = 1· for a track on one rail line, whose θx rows vanish), with `E_aa⁻¹`
 //! cached while the set of wheelsets on the bridge is unchanged:
 //! `g = D_b⁻¹ r`, `Z = E_aa⁻¹ + Φ_a D_b⁻¹ Φ_aᵀ`, `λ = Z⁻¹ Φ_a g`, `ξ = g − D_b⁻¹ Φ_aᵀ λ`,
-//! `Φ_a ξ = E_aa⁻¹ λ`. Cost per step O(p² n_m + p³ + n_v p) plus the sparse vehicle products
-//! and solves; nothing is allocated except when the set of wheelsets on the bridge changes.
+//! `Φ_a ξ = E_aa⁻¹ λ`. Cost per step O(p² n_m + p³) plus the sparse vehicle products, the
+//! vehicle solve and F's entries in the contact rows; nothing is allocated except when the set
+//! of wheelsets on the bridge changes.
 //!
 //! The vehicle state is kept in the operators' hinge coordinates q (x_v = T q, see
 //! [`super::hinge_coordinates`]); [`VbiStepper::vehicle_state`] returns x_v.
