@@ -87,16 +87,51 @@ impl Substitution {
     /// The substitution on `y`.
     #[inline(always)]
     fn apply(&self, y: &mut [f64]) {
-        for (yi, &s) in y[..self.scale.len()].iter_mut().zip(&self.scale) {
-            *yi *= s;
-        }
-        self.finish(y);
+        self.apply_with(y, |a, v, b| a - v * b, |a, s| a * s);
     }
 
-    /// The rows with entries, on `y` already scaled by `scale` (each row reads only rows
-    /// solved before it, final by then).
+    /// The rows with entries, on `y` already scaled by `scale`.
     #[inline(always)]
     fn finish(&self, y: &mut [f64]) {
+        self.finish_with(y, |a, v, b| a - v * b, |a, s| a * s);
+    }
+
+    /// [`Substitution::apply`] per lane.
+    #[inline(always)]
+    fn apply_lanes(&self, y: &mut [Lanes]) {
+        self.apply_with(y, |a, v, b| sadd(a, -v, b), |a, s| a.map(|l| l * s));
+    }
+
+    /// [`Substitution::finish`] per lane.
+    #[inline(always)]
+    fn finish_lanes(&self, y: &mut [Lanes]) {
+        self.finish_with(y, |a, v, b| sadd(a, -v, b), |a, s| a.map(|l| l * s));
+    }
+
+    /// The scaling pass, then [`Substitution::finish_with`]; `sub(a, v, b)` = a − v b and
+    /// `scale(a, s)` = a s on one value of `y` (an f64, or a vector of lanes).
+    #[inline(always)]
+    fn apply_with<T: Copy>(
+        &self,
+        y: &mut [T],
+        sub: impl Fn(T, f64, T) -> T,
+        scale: impl Fn(T, f64) -> T,
+    ) {
+        for (yi, &s) in y[..self.scale.len()].iter_mut().zip(&self.scale) {
+            *yi = scale(*yi, s);
+        }
+        self.finish_with(y, sub, scale);
+    }
+
+    /// The rows with entries in their order of solution (each reads only rows solved before
+    /// it, final by then): y_i = (y_i − Σ T_ij y_j) / T_ii.
+    #[inline(always)]
+    fn finish_with<T: Copy>(
+        &self,
+        y: &mut [T],
+        sub: impl Fn(T, f64, T) -> T,
+        scale: impl Fn(T, f64) -> T,
+    ) {
         assert!(
             y.len() >= self.scale.len(),
             "vector shorter than the factor"
@@ -106,41 +141,9 @@ impl Substitution {
             // SAFETY: stored rows and columns are indices < n <= y.len() (asserted above).
             let mut acc = unsafe { *y.get_unchecked(i as usize) };
             for &(j, v) in entries.by_ref().take(len as usize) {
-                acc -= v * unsafe { *y.get_unchecked(j as usize) };
+                acc = sub(acc, v, unsafe { *y.get_unchecked(j as usize) });
             }
-            unsafe { *y.get_unchecked_mut(i as usize) = acc * inv };
-        }
-    }
-
-    /// [`Substitution::apply`] per lane.
-    #[inline(always)]
-    fn apply_lanes(&self, y: &mut [Lanes]) {
-        for (yi, &s) in y[..self.scale.len()].iter_mut().zip(&self.scale) {
-            for l in yi.iter_mut() {
-                *l *= s;
-            }
-        }
-        self.finish_lanes(y);
-    }
-
-    /// [`Substitution::finish`] per lane.
-    #[inline(always)]
-    fn finish_lanes(&self, y: &mut [Lanes]) {
-        assert!(
-            y.len() >= self.scale.len(),
-            "vector shorter than the factor"
-        );
-        let mut entries = self.entries.iter();
-        for &(i, len, inv) in &self.sequential {
-            // SAFETY: as in `finish`.
-            let mut acc = unsafe { *y.get_unchecked(i as usize) };
-            for &(j, v) in entries.by_ref().take(len as usize) {
-                acc = sadd(acc, -v, unsafe { *y.get_unchecked(j as usize) });
-            }
-            for l in acc.iter_mut() {
-                *l *= inv;
-            }
-            unsafe { *y.get_unchecked_mut(i as usize) = acc };
+            unsafe { *y.get_unchecked_mut(i as usize) = scale(acc, inv) };
         }
     }
 }
