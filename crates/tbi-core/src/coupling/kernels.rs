@@ -35,10 +35,11 @@ pub fn combine(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], out: 
     combine_generic(cols, n, p, alpha, coef, out)
 }
 
-/// The lower triangle `z[r ps + s] = add[r + p s] + Σ_j a[r n + j] b[s n + j]` for s ≤ r < p,
+/// The lower triangle `z[r ps + s] = add[r ps + s] + Σ_j a[r n + j] b[s n + j]` for s ≤ r < p,
 /// row-major with row stride `ps` ≥ p + 3 ([`padded_stride`]), and zeros in the three
 /// entries after the diagonal of each row (the padding [`cholesky`] runs over); the rest of
-/// the upper triangle is not written. `add` is p × p (either order: it is symmetric).
+/// the upper triangle is not written. `add` is laid out as z (p · ps values), its entries up
+/// to three past the diagonal finite (they are read, and their sums overwritten by the zeros).
 pub fn gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64], ps: usize) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
@@ -109,7 +110,7 @@ fn gram_generic(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [
         let ar = &a[r * n..(r + 1) * n];
         let zr = &mut z[r * ps..r * ps + r + 4];
         for s in 0..=r {
-            zr[s] = add[r + p * s] + dot(ar, &b[s * n..(s + 1) * n]);
+            zr[s] = add[r * ps + s] + dot(ar, &b[s * n..(s + 1) * n]);
         }
         zr[r + 1..].fill(0.0);
     }
@@ -123,7 +124,7 @@ fn check_gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &[f64], 
             && z.len() >= p * ps
             && a.len() >= n * p
             && b.len() >= n * p
-            && add.len() >= p * p,
+            && add.len() >= p * ps,
         "gram: buffers too short"
     );
 }
@@ -302,22 +303,25 @@ mod avx2 {
         true
     }
 
-    /// `[dot(a, b₀), …, dot(a, b₃)]` over `n` values: per product the partial sums c₀…c₃ of
+    /// `(dot(a, b₀), …, dot(a, b₃))` over `n` values: per product the partial sums c₀…c₃ of
     /// the 4-wide chunks, `(c₀ + c₂) + (c₁ + c₃)`, plus the tail summed from 0.
     ///
     /// # Safety
     /// AVX2 is available; `a` and every `b[m]` point to at least `n` values.
     #[target_feature(enable = "avx2")]
     #[inline]
-    unsafe fn dot4(a: *const f64, b: [*const f64; 4], n: usize) -> [f64; 4] {
+    unsafe fn dot4(a: *const f64, b: [*const f64; 4], n: usize) -> __m256d {
         let mut acc = [_mm256_setzero_pd(); 4];
         let full = n & !3;
-        let mut j = 0;
-        while j < full {
+        let chunk = |acc: &mut [__m256d; 4], j: usize| {
             let x = _mm256_loadu_pd(a.add(j));
             for m in 0..4 {
                 acc[m] = _mm256_add_pd(acc[m], _mm256_mul_pd(x, _mm256_loadu_pd(b[m].add(j))));
             }
+        };
+        let mut j = 0;
+        while j < full {
+            chunk(&mut acc, j);
             j += 4;
         }
         let mut tail = _mm256_setzero_pd();
@@ -335,10 +339,7 @@ mod avx2 {
         };
         // hadd gives (d₀, d₂, d₁, d₃); the permute puts them in order.
         let h = _mm256_hadd_pd(halves(acc[0], acc[1]), halves(acc[2], acc[3]));
-        let d = _mm256_add_pd(_mm256_permute4x64_pd::<0b11_01_10_00>(h), tail);
-        let mut out = [0.0; 4];
-        _mm256_storeu_pd(out.as_mut_ptr(), d);
-        out
+        _mm256_add_pd(_mm256_permute4x64_pd::<0b11_01_10_00>(h), tail)
     }
 
     /// [`super::project`].
@@ -354,7 +355,7 @@ mod avx2 {
             // SAFETY: columns 4k..4k+3 < p lie within cols (n · p values).
             let c = |m: usize| base.add((4 * k + m) * n);
             let d = dot4(v.as_ptr(), [c(0), c(1), c(2), c(3)], n);
-            out[4 * k..4 * k + 4].copy_from_slice(&d);
+            _mm256_storeu_pd(out.as_mut_ptr().add(4 * k), d);
         }
         for r in 4 * blocks..p {
             out[r] = dot(&cols[r * n..(r + 1) * n], v);
@@ -377,19 +378,25 @@ mod avx2 {
     ) {
         check_gram(a, b, n, p, add, z, ps);
         let (a, b, z) = (a.as_ptr(), b.as_ptr(), z.as_mut_ptr());
+        let add = add.as_ptr();
         for r in 0..p {
-            let zr = z.add(r * ps);
-            // Columns s ≤ r in blocks of four; a block running past the diagonal repeats
-            // column r there (computed, not stored).
+            let (zr, addr) = (z.add(r * ps), add.add(r * ps));
+            // Columns s ≤ r in blocks of four, each stored whole: a block running past the
+            // diagonal writes sums into the padding, zeroed below. Its columns past p − 1 repeat
+            // column r (computed, not kept).
             let mut s0 = 0;
             while s0 <= r {
-                // SAFETY: rows r and min(s0 + m, r) < p lie within a and b (n · p values);
-                // entries r·ps + s with s ≤ r + 3 < ps lie within z (p · ps values).
-                let col = |m: usize| b.add((s0 + m).min(r) * n);
-                let d = dot4(a.add(r * n), [col(0), col(1), col(2), col(3)], n);
-                for (m, &dm) in d.iter().enumerate().take(r + 1 - s0) {
-                    *zr.add(s0 + m) = add[r + p * (s0 + m)] + dm;
-                }
+                // SAFETY: rows r, and s0 + m or r, < p lie within a and b (n · p values);
+                // entries r·ps + s with s ≤ r + 3 < ps lie within z and add (p · ps values).
+                let first = b.add(s0 * n);
+                let cols = if s0 + 3 < p {
+                    [first, first.add(n), first.add(2 * n), first.add(3 * n)]
+                } else {
+                    let col = |m: usize| b.add((s0 + m).min(r) * n);
+                    [col(0), col(1), col(2), col(3)]
+                };
+                let d = dot4(a.add(r * n), cols, n);
+                _mm256_storeu_pd(zr.add(s0), _mm256_add_pd(_mm256_loadu_pd(addr.add(s0)), d));
                 s0 += 4;
             }
             for t in 1..4 {
@@ -418,14 +425,14 @@ mod tests {
                     .map(|(i, x)| x * (1.0 + (i % n) as f64))
                     .collect();
                 let v: Vec<f64> = (0..n).map(|i| (i as f64 + 0.3).sin()).collect();
-                let add: Vec<f64> = (0..p * p)
-                    .map(|i| ((i % p) * (i / p)) as f64 + 2.0)
+                let ps = padded_stride(p);
+                let add: Vec<f64> = (0..p * ps)
+                    .map(|i| ((i % ps) * (i / ps)) as f64 + 2.0)
                     .collect();
                 let (mut o1, mut o2) = (vec![0.0; p], vec![0.0; p]);
                 project(&a, n, p, &v, &mut o1);
                 project_generic(&a, n, p, &v, &mut o2);
                 assert_eq!(o1, o2, "project n={n} p={p}");
-                let ps = padded_stride(p);
                 let (mut z1, mut z2) = (vec![0.5; p * ps], vec![0.5; p * ps]);
                 gram(&a, &b, n, p, &add, &mut z1, ps);
                 gram_generic(&a, &b, n, p, &add, &mut z2, ps);
@@ -452,7 +459,10 @@ mod tests {
             .map(|i| ((i * 7 % 13) as f64 - 6.0) / 3.0)
             .collect();
         let v: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
-        let add: Vec<f64> = (0..p * p).map(|i| ((i % p) * (i / p) + 1) as f64).collect();
+        let ps = padded_stride(p);
+        let add: Vec<f64> = (0..p * ps)
+            .map(|i| ((i % ps) * (i / ps) + 1) as f64)
+            .collect();
         let plain_dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
         let (mut o1, mut o2) = (vec![0.0; p], vec![0.0; p]);
         project(&a, n, p, &v, &mut o1);
@@ -483,7 +493,6 @@ mod tests {
             }
         }
         assert_eq!(c1, c3, "blocked = one column after the other");
-        let ps = padded_stride(p);
         let (mut z1, mut z2) = (vec![7.0; p * ps], vec![7.0; p * ps]);
         gram(&a, &a, n, p, &add, &mut z1, ps);
         gram_generic(&a, &a, n, p, &add, &mut z2, ps);
@@ -491,11 +500,11 @@ mod tests {
         for r in 0..p {
             for s in 0..=r {
                 let want =
-                    add[r + p * s] + plain_dot(&a[r * n..(r + 1) * n], &a[s * n..(s + 1) * n]);
+                    add[r * ps + s] + plain_dot(&a[r * n..(r + 1) * n], &a[s * n..(s + 1) * n]);
                 // Blocked or not, the same sum as one dot product.
                 assert_eq!(
                     z1[r * ps + s],
-                    add[r + p * s] + dot(&a[r * n..(r + 1) * n], &a[s * n..(s + 1) * n])
+                    add[r * ps + s] + dot(&a[r * n..(r + 1) * n], &a[s * n..(s + 1) * n])
                 );
                 assert!((z1[r * ps + s] - want).abs() < 1e-12);
             }

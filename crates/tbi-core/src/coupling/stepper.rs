@@ -157,6 +157,9 @@ pub struct VbiStepper<'a> {
     active: (usize, usize),
     dofs: Vec<usize>,
     e_inv: DMatrix<f64>,
+    /// The lower triangle of E_aa⁻¹ laid out as Z (row stride `kernels::padded_stride(p)`,
+    /// zeros after the diagonal), the addend of the Gram kernel.
+    e_inv_rows: Vec<f64>,
     /// The Woodbury matrix Z (lower triangle, row stride `kernels::padded_stride(p)`), then
     /// its Cholesky factor, and 1/L_kk.
     z_buf: Vec<f64>,
@@ -244,6 +247,7 @@ impl<'a> VbiStepper<'a> {
             active: (0, 0),
             dofs: Vec::with_capacity(n_w),
             e_inv: DMatrix::zeros(0, 0),
+            e_inv_rows: zeros(n_w * kernels::padded_stride(n_w)),
             z_buf: zeros(n_w * kernels::padded_stride(n_w)),
             inv_diag: zeros(n_w),
             phi_state: zeros(6 * n_w),
@@ -440,6 +444,12 @@ impl<'a> VbiStepper<'a> {
         );
         self.e_inv = self.ops.e_inverse(&self.dofs)?;
         let (n_w, p) = (self.ops.n_w, self.dofs.len());
+        let ps = kernels::padded_stride(p);
+        for (r, row) in self.e_inv_rows[..p * ps].chunks_exact_mut(ps).enumerate() {
+            for (s, e) in row.iter_mut().enumerate() {
+                *e = if s <= r { self.e_inv[(r, s)] } else { 0.0 };
+            }
+        }
         let contact_row = |dofs: &[usize], dof: usize| dofs.iter().position(|&d| d == dof);
         self.history_terms.clear();
         self.history_span.clear();
@@ -576,7 +586,7 @@ impl<'a> VbiStepper<'a> {
                 &self.phi_scaled,
                 n_m,
                 p,
-                self.e_inv.as_slice(),
+                &self.e_inv_rows,
                 &mut self.z_buf,
                 ps,
             );
