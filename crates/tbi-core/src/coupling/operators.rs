@@ -42,6 +42,13 @@ pub struct CoupledOperators {
     pub(crate) n_m: usize,
     /// [M_v C_v] (n_v × 2n_v) on [u_v; w_v]: the Newmark history term of R_v.
     pub(crate) history_v: SparseRows,
+    /// [`Self::history_v`], [`Self::gravity_v`] and [`Self::wheelsets_on_vehicle`] with the
+    /// vehicle rows in the elimination order of [`Self::s_vv`] (`elimination_rank[i]` = the
+    /// position of DOF i): the single-run step forms P R_v directly, without the gather.
+    pub(crate) history_v_eliminated: SparseRows,
+    pub(crate) gravity_v_eliminated: Vec<f64>,
+    pub(crate) wheelsets_on_vehicle_eliminated: SparseRows,
+    pub(crate) elimination_rank: Vec<u32>,
     /// [K_vwᵀ C_vwᵀ] (n_w × 2n_v) on [x_v; ẋ_v]: the vehicle part of the wheelset forces.
     pub(crate) vehicle_on_wheelsets: SparseRows,
     /// [K_vwᵀ; C_vwᵀ] stacked (2n_w × n_v): rows scattered with [T η; T η̇] for Eq. 11.
@@ -147,28 +154,37 @@ impl CoupledOperators {
         let d_b_inv = (0..n_m)
             .map(|j| 1.0 / (omega[j] * omega[j] + a0 + a1 * c_b[j]))
             .collect();
+        let history_v = SparseRows::from_dense_blocks(&[&m.mass_v, &m.damping_v]);
+        let wheelsets_on_vehicle =
+            SparseRows::from_dense_transposed(&DMatrix::from_fn(n_v, 2 * n_w, |i, j| {
+                if j < n_w {
+                    m.stiffness_vw[(i, j)]
+                } else {
+                    m.damping_vw[(i, j - n_w)]
+                }
+            }));
+        let order = factor.order();
+        let mut elimination_rank = vec![0u32; n_v];
+        for (k, &i) in order.iter().enumerate() {
+            elimination_rank[i as usize] = k as u32;
+        }
         Ok(CoupledOperators {
             newmark,
             coords,
             n_v,
             n_w,
             n_m,
-            history_v: SparseRows::from_dense_blocks(&[&m.mass_v, &m.damping_v]),
+            history_v_eliminated: history_v.rows_in(order),
+            gravity_v_eliminated: order.iter().map(|&i| m.gravity_v[i as usize]).collect(),
+            wheelsets_on_vehicle_eliminated: wheelsets_on_vehicle
+                .columns_renamed(&elimination_rank),
+            elimination_rank,
+            history_v,
             vehicle_on_wheelsets: SparseRows::from_dense_blocks(&[
                 &m.stiffness_vw.transpose(),
                 &m.damping_vw.transpose(),
             ]),
-            wheelsets_on_vehicle: SparseRows::from_dense_transposed(&DMatrix::from_fn(
-                n_v,
-                2 * n_w,
-                |i, j| {
-                    if j < n_w {
-                        m.stiffness_vw[(i, j)]
-                    } else {
-                        m.damping_vw[(i, j - n_w)]
-                    }
-                },
-            )),
+            wheelsets_on_vehicle,
             damping_vw_t: SparseRows::from_dense_transposed(&m.damping_vw),
             coupling_t,
             wheelset: SparseRows::from_dense_blocks(&[&m.stiffness_w, &m.damping_w, &m.mass_w]),

@@ -72,6 +72,57 @@ impl SparseRows {
         Self::from_dense(&m.transpose())
     }
 
+    /// Row k of the result is row `order[k]` of self, its entries as stored (each row sums
+    /// the same terms in the same order).
+    ///
+    /// # Panics
+    /// If an index in `order` is not a row.
+    pub fn rows_in(&self, order: &[u32]) -> Self {
+        let rows: Vec<&[(u32, f64)]> = order.iter().map(|&i| self.row(i as usize)).collect();
+        assert!(
+            order.iter().all(|&i| (i as usize) < self.n_rows),
+            "row out of range"
+        );
+        Self::from_rows(&rows, self.n_cols)
+    }
+
+    /// Column j renamed `rename[j]` (a permutation of the columns), the entries kept in their
+    /// stored order (each row and each scatter takes the same terms in the same order).
+    ///
+    /// # Panics
+    /// If `rename` is shorter than the number of columns or names a column out of range.
+    pub fn columns_renamed(&self, rename: &[u32]) -> Self {
+        let renamed: Vec<Vec<(u32, f64)>> = self
+            .rows()
+            .map(|row| row.iter().map(|&(j, v)| (rename[j as usize], v)).collect())
+            .collect();
+        assert!(
+            renamed
+                .iter()
+                .flatten()
+                .all(|&(j, _)| (j as usize) < self.n_cols),
+            "renamed column out of range"
+        );
+        let rows: Vec<&[(u32, f64)]> = renamed.iter().map(Vec::as_slice).collect();
+        Self::from_rows(&rows, self.n_cols)
+    }
+
+    fn from_rows(rows: &[&[(u32, f64)]], n_cols: usize) -> Self {
+        let mut row_start = vec![0u32];
+        let mut entries = Vec::new();
+        for row in rows {
+            entries.extend_from_slice(row);
+            row_start.push(entries.len() as u32);
+        }
+        SparseRows {
+            n_rows: rows.len(),
+            n_cols,
+            groups: RowGroups::new(rows.iter().copied(), n_cols),
+            row_start,
+            entries,
+        }
+    }
+
     pub fn n_rows(&self) -> usize {
         self.n_rows
     }
@@ -350,6 +401,52 @@ mod tests {
         let st = SparseRows::from_dense_transposed(&m);
         assert_eq!((st.n_rows(), st.n_cols()), (4, 3));
         assert_eq!(st.row_dot(2, &xt), m[(0, 2)] * 1.0);
+    }
+
+    /// Reordered rows and renamed columns give the same sums, bit for bit, in their new places.
+    #[test]
+    fn reordered_rows_and_renamed_columns_give_the_same_sums() {
+        let (n_rows, n_cols) = (9, 7);
+        let m = DMatrix::from_fn(n_rows, n_cols, |i, j| {
+            if (3 * i + 5 * j) % 4 == 0 {
+                ((i * 7 + j * 3) % 11) as f64 / 3.0 - 1.7
+            } else {
+                0.0
+            }
+        });
+        let s = SparseRows::from_dense(&m);
+        let x: Vec<f64> = (0..n_cols).map(|j| (j as f64 + 0.3).sin()).collect();
+        let c: Vec<f64> = (0..n_rows).map(|i| i as f64 * 0.1).collect();
+        let order: Vec<u32> = vec![4, 0, 8, 2, 6, 1, 7, 3, 5];
+        let mut y = vec![0.0; n_rows];
+        s.mul_offset(&x, &c, &mut y);
+        let c_in: Vec<f64> = order.iter().map(|&i| c[i as usize]).collect();
+        let mut y_in = vec![0.0; n_rows];
+        s.rows_in(&order).mul_offset(&x, &c_in, &mut y_in);
+        for (k, &i) in order.iter().enumerate() {
+            assert_eq!(y_in[k].to_bits(), y[i as usize].to_bits(), "row {i}");
+        }
+        // Columns renamed by a permutation: the products with the renamed x, and the scatter.
+        let rename: Vec<u32> = vec![3, 6, 0, 5, 1, 4, 2];
+        let mut x_renamed = vec![0.0; n_cols];
+        for (j, &r) in rename.iter().enumerate() {
+            x_renamed[r as usize] = x[j];
+        }
+        let renamed = s.columns_renamed(&rename);
+        let mut y_renamed = vec![0.0; n_rows];
+        renamed.mul_offset(&x_renamed, &c, &mut y_renamed);
+        assert_eq!(y_renamed, y);
+        let xt: Vec<f64> = (0..n_rows).map(|i| 1.0 - 0.2 * i as f64).collect();
+        let (mut yt, mut yt_renamed) = (vec![0.5; n_cols], vec![0.5; n_cols]);
+        s.mul_add_transposed(-1.0, &xt, &mut yt);
+        renamed.mul_add_transposed(-1.0, &xt, &mut yt_renamed);
+        for (j, &r) in rename.iter().enumerate() {
+            assert_eq!(
+                yt_renamed[r as usize].to_bits(),
+                yt[j].to_bits(),
+                "column {j}"
+            );
+        }
     }
 
     /// Each lane of the lane products equals the scalar product of that lane.

@@ -206,6 +206,26 @@ impl SparseCholesky {
         self.backward(work, x);
     }
 
+    /// `order()[k]` = the original index of the k-th eliminated unknown (the rows of P).
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// [`SparseCholesky::forward`] of a right-hand side already in elimination order
+    /// (`y = P b` on entry, `L⁻¹ P b` on exit).
+    ///
+    /// # Panics
+    /// If `y` is shorter than n.
+    #[inline]
+    pub fn forward_ordered(&self, y: &mut [f64]) {
+        let y = &mut y[..self.n];
+        // The scaling of the empty rows (forward's permutation pass, without the gather).
+        for (yi, &s) in y.iter_mut().zip(&self.lower.scale) {
+            *yi *= s;
+        }
+        self.lower.finish(y);
+    }
+
     /// The first half of [`SparseCholesky::solve`]: `y = L⁻¹ P b` (y in elimination order).
     ///
     /// # Panics

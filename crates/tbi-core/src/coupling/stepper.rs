@@ -187,7 +187,6 @@ pub struct VbiStepper<'a> {
     w_b: Vec<f64>,
     /// [φu; φw] = Φ_a [u_b, w_b] (p each, φw from index p).
     phi_uw: Vec<f64>,
-    r_v: Vec<f64>,
     /// L⁻¹ P R_v, then L⁻¹ P (R_v − A_a Φ_a ξ) (the vehicle solve's two halves).
     y_v: Vec<f64>,
     b: Vec<f64>,
@@ -200,7 +199,8 @@ pub struct VbiStepper<'a> {
     /// [M_w C_w] of contact row r as `(index in phi_uw, entry)`, rows split at `history_span`;
     history_terms: Vec<(u32, f64)>,
     history_span: Vec<u32>,
-    /// C_vw φw into R_v and −A Φ_a ξ into L⁻¹ P R_v (F's rows) as `(target, contact row, entry)`.
+    /// C_vw φw into P R_v and −A Φ_a ξ into L⁻¹ P R_v (F's rows) as `(target, contact row,
+    /// entry)`, targets in elimination order.
     damping_terms: Vec<(u32, u32, f64)>,
     forward_terms: Vec<(u32, u32, f64)>,
     xv_new: Vec<f64>,
@@ -268,7 +268,6 @@ impl<'a> VbiStepper<'a> {
             u_b: zeros(n_m),
             w_b: zeros(n_m),
             phi_uw: zeros(2 * n_w),
-            r_v: zeros(n_v),
             y_v: zeros(n_v),
             b: zeros(n_w),
             r_b: zeros(n_m),
@@ -471,6 +470,10 @@ impl<'a> VbiStepper<'a> {
             }
         };
         listed(&self.ops.damping_vw_t, &self.dofs, &mut self.damping_terms);
+        // C_vw φw enters P R_v: its targets are positions in elimination order.
+        for (j, _, _) in &mut self.damping_terms {
+            *j = self.ops.elimination_rank[*j as usize];
+        }
         listed(
             &self.ops.coupling_forward,
             &self.dofs,
@@ -537,22 +540,30 @@ impl<'a> VbiStepper<'a> {
         kernels::project(&self.phi, n_m, p, &self.u_b, phi_u);
         kernels::project(&self.phi, n_m, p, &self.w_b, phi_w);
 
-        // R_v (Eq. 11 plus the Newmark history terms) and y = L⁻¹ P R_v.
+        // P R_v (Eq. 11 plus the Newmark history terms, rows in elimination order) and
+        // y = L⁻¹ P R_v.
         if self.irregular {
-            self.r_v.copy_from_slice(&ops.gravity_v);
-            ops.wheelsets_on_vehicle
-                .mul_add_transposed(-1.0, &self.eta[..2 * n_w], &mut self.r_v);
-            ops.history_v.mul_add(1.0, &self.uw_v, &mut self.r_v);
+            self.y_v.copy_from_slice(&ops.gravity_v_eliminated);
+            ops.wheelsets_on_vehicle_eliminated.mul_add_transposed(
+                -1.0,
+                &self.eta[..2 * n_w],
+                &mut self.y_v,
+            );
+            ops.history_v_eliminated
+                .mul_add(1.0, &self.uw_v, &mut self.y_v);
         } else {
             // P_v + [M_v C_v][u_v; w_v] in one pass (the same sums as the copy and add).
-            ops.history_v
-                .mul_offset(&self.uw_v, &ops.gravity_v, &mut self.r_v);
+            ops.history_v_eliminated.mul_offset(
+                &self.uw_v,
+                &ops.gravity_v_eliminated,
+                &mut self.y_v,
+            );
         }
         let phi_w = &self.phi_uw[p..2 * p];
         for &(j, r, v) in &self.damping_terms {
-            self.r_v[j as usize] += phi_w[r as usize] * v;
+            self.y_v[j as usize] += phi_w[r as usize] * v;
         }
-        ops.s_vv.forward(&self.r_v, &mut self.y_v);
+        ops.s_vv.forward_ordered(&mut self.y_v);
 
         // Contact-row loads b = [P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ S_vv⁻¹ R_v]_a.
         let w_v = &self.uw_v[n_v..];
