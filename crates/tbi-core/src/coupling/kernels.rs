@@ -16,6 +16,7 @@
 //! sums take four columns per pass over the output.
 
 /// `out[r] = Σ_j cols[r n + j] v[j]` for r < p (p dot products of length n).
+#[inline(always)]
 pub fn project(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
@@ -26,6 +27,7 @@ pub fn project(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
 }
 
 /// `out[j] += α Σ_r coef[r] cols[r n + j]` for j < n.
+#[inline(always)]
 pub fn combine(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
@@ -40,6 +42,7 @@ pub fn combine(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], out: 
 /// entries after the diagonal of each row (the padding [`cholesky`] runs over); the rest of
 /// the upper triangle is not written. `add` is laid out as z (p · ps values), its entries up
 /// to three past the diagonal finite (they are read, and their sums overwritten by the zeros).
+#[inline(always)]
 pub fn gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64], ps: usize) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
@@ -138,6 +141,7 @@ fn check_gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &[f64], 
 /// three entries past the diagonal into the padding), independent multiply-adds, so only
 /// the p square roots are on the critical path. `col` (≥ p + 3, its entries from p on
 /// finite) is scratch. `false` if Z is not positive definite.
+#[inline(always)]
 pub fn cholesky(z: &mut [f64], p: usize, ps: usize, inv_diag: &mut [f64], col: &mut [f64]) -> bool {
     assert!(
         ps >= padded_stride(p) && z.len() >= p * ps && col.len() >= p + 3 && inv_diag.len() >= p,

@@ -58,6 +58,7 @@ impl RowGroups {
     ///
     /// # Panics
     /// If `x` is shorter than the number of columns or `y` than the number of rows.
+    #[inline(always)]
     pub fn mul_add(&self, s: f64, x: &[f64], y: &mut [f64]) {
         self.check(x, y);
         #[cfg(target_arch = "x86_64")]
@@ -72,6 +73,7 @@ impl RowGroups {
     ///
     /// # Panics
     /// As for [`RowGroups::mul_add`], or if `c` is shorter than the number of rows.
+    #[inline(always)]
     pub fn mul_offset(&self, x: &[f64], c: &[f64], y: &mut [f64]) {
         self.check(x, y);
         assert!(

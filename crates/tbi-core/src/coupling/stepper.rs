@@ -648,6 +648,7 @@ impl<'a> VbiStepper<'a> {
         self.check_finite()
     }
 
+    #[inline(always)]
     fn check_finite(&self) -> Result<()> {
         // A NaN or ∞ anywhere reaches ξ̈ and ẍ_v within the step; their sums show it.
         let n_v = self.ops.n_v;
