@@ -139,12 +139,15 @@ fn check_gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &[f64], 
 /// overwritten, the rest of the upper triangle is left as it was. Right-looking: after each
 /// pivot the trailing rows take one rank-1 update over whole 4-wide chunks (running up to
 /// three entries past the diagonal into the padding), independent multiply-adds, so only
-/// the p square roots are on the critical path. `col` (≥ p + 3, its entries from p on
-/// finite) is scratch. `false` if Z is not positive definite.
+/// the p square roots are on the critical path. `col` (≥ 2 (p + 3) values, finite) is
+/// scratch. `false` if Z is not positive definite.
 #[inline(always)]
 pub fn cholesky(z: &mut [f64], p: usize, ps: usize, inv_diag: &mut [f64], col: &mut [f64]) -> bool {
     assert!(
-        ps >= padded_stride(p) && z.len() >= p * ps && col.len() >= p + 3 && inv_diag.len() >= p,
+        ps >= padded_stride(p)
+            && z.len() >= p * ps
+            && col.len() >= 2 * (p + 3)
+            && inv_diag.len() >= p,
         "cholesky: buffers too short"
     );
     #[cfg(target_arch = "x86_64")]
@@ -263,11 +266,15 @@ mod avx2 {
     use super::{check_gram, dot};
     use std::arch::x86_64::_mm256_sub_pd;
 
-    /// [`super::cholesky`], the same operations in the same order (bit-identical).
+    /// [`super::cholesky`], the same operations in the same order (bit-identical), two pivots
+    /// per pass: pivot k, its update of column k + 1, pivot k + 1, then one pass over the
+    /// trailing rows that takes both rank-1 updates per chunk (one load and store of Z for
+    /// the two, each entry still −= L_ik L_jk, then −= L_i,k+1 L_j,k+1).
     ///
     /// # Safety
     /// AVX2 is available; the sizes were checked by the caller.
     #[target_feature(enable = "avx2")]
+    #[inline]
     pub(super) unsafe fn cholesky(
         z: &mut [f64],
         p: usize,
@@ -275,10 +282,12 @@ mod avx2 {
         inv_diag: &mut [f64],
         col: &mut [f64],
     ) -> bool {
-        let (z, col, inv_diag) = (z.as_mut_ptr(), col.as_mut_ptr(), inv_diag.as_mut_ptr());
-        for k in 0..p {
-            // SAFETY (all accesses): rows < p and columns ≤ i + 3 < ps of z (p · ps values);
-            // col up to index p + 2 (length ≥ p + 3).
+        let (z, inv_diag) = (z.as_mut_ptr(), inv_diag.as_mut_ptr());
+        // Columns k and k + 1 of L, each over p + 3 values (the padding reads stay finite).
+        let (col_a, col_b) = (col.as_mut_ptr(), col.as_mut_ptr().add(p + 3));
+        // SAFETY (all accesses): rows < p and columns ≤ i + 3 < ps of z (p · ps values);
+        // col_a and col_b up to index p + 2 (col has ≥ 2 (p + 3) values).
+        let pivot = |k: usize, col: *mut f64| -> bool {
             let d = *z.add(k * ps + k);
             if !(d > 0.0 && d < f64::INFINITY) {
                 return false;
@@ -292,17 +301,41 @@ mod avx2 {
                 *z.add(i * ps + k) = v;
                 *col.add(i) = v;
             }
-            let c = col.add(k + 1);
+            true
+        };
+        let mut k = 0;
+        while k < p {
+            if !pivot(k, col_a) {
+                return false;
+            }
+            if k + 1 == p {
+                break;
+            }
+            // Pivot k's update of column k + 1 (the diagonal entry included).
+            let l_k1 = *col_a.add(k + 1);
             for i in k + 1..p {
-                let lik = _mm256_broadcast_sd(&*col.add(i));
-                let row = z.add(i * ps + k + 1);
+                let e = z.add(i * ps + k + 1);
+                *e -= *col_a.add(i) * l_k1;
+            }
+            if !pivot(k + 1, col_b) {
+                return false;
+            }
+            // Both updates of columns k + 2 … i of the rows below.
+            let (ca, cb) = (col_a.add(k + 2), col_b.add(k + 2));
+            for i in k + 2..p {
+                let lia = _mm256_broadcast_sd(&*col_a.add(i));
+                let lib = _mm256_broadcast_sd(&*col_b.add(i));
+                let row = z.add(i * ps + k + 2);
                 let mut j = 0;
-                while j < i - k {
-                    let l = _mm256_mul_pd(lik, _mm256_loadu_pd(c.add(j)));
-                    _mm256_storeu_pd(row.add(j), _mm256_sub_pd(_mm256_loadu_pd(row.add(j)), l));
+                while j < i - k - 1 {
+                    let ua = _mm256_mul_pd(lia, _mm256_loadu_pd(ca.add(j)));
+                    let ub = _mm256_mul_pd(lib, _mm256_loadu_pd(cb.add(j)));
+                    let v = _mm256_sub_pd(_mm256_loadu_pd(row.add(j)), ua);
+                    _mm256_storeu_pd(row.add(j), _mm256_sub_pd(v, ub));
                     j += 4;
                 }
             }
+            k += 2;
         }
         true
     }
@@ -448,10 +481,17 @@ mod tests {
                 }
                 let mut z3 = z2.clone();
                 let (mut i1, mut i2) = (vec![0.0; p], vec![0.0; p]);
-                let (mut c1, mut c2) = (vec![0.0; p + 3], vec![0.0; p + 3]);
+                let (mut c1, mut c2) = (vec![0.0; 2 * (p + 3)], vec![0.0; 2 * (p + 3)]);
                 assert!(cholesky(&mut z2, p, ps, &mut i1, &mut c1), "n={n} p={p}");
                 assert!(cholesky_generic(&mut z3, p, ps, &mut i2, &mut c2));
-                assert_eq!((z2, i1), (z3, i2), "cholesky n={n} p={p}");
+                // The factor (the lower triangle) and 1/L_kk; the padding after each diagonal
+                // is scratch of either kernel.
+                let lower = |z: &[f64]| -> Vec<f64> {
+                    (0..p)
+                        .flat_map(|r| z[r * ps..=r * ps + r].to_vec())
+                        .collect()
+                };
+                assert_eq!((lower(&z2), i1), (lower(&z3), i2), "cholesky n={n} p={p}");
             }
         }
     }
@@ -528,7 +568,7 @@ mod tests {
         };
         let zs: Vec<f64> = (0..p * p).map(|i| zfull(i / p, i % p)).collect();
         let mut inv = vec![0.0; p];
-        let mut col = vec![0.0; p + 3];
+        let mut col = vec![0.0; 2 * (p + 3)];
         assert!(cholesky(&mut zc, p, ps, &mut inv, &mut col));
         let mut x: Vec<f64> = v[..p].to_vec();
         cholesky_solve(&zc, &inv, p, ps, &mut x);

@@ -89,8 +89,10 @@ impl RailTable {
         match point {
             None => out.fill(0.0),
             Some(p) => {
-                let [v0, d0, v1, d1] = self.basis(p.segment);
-                for j in 0..out.len() {
+                // Sliced to the output's length: no bounds checks, the loop vectorises.
+                let n = out.len();
+                let [v0, d0, v1, d1] = self.basis(p.segment).map(|b| &b[..n]);
+                for j in 0..n {
                     out[j] = p.w[0] * v0[j] + p.w[1] * d0[j] + p.w[2] * v1[j] + p.w[3] * d1[j];
                 }
             }
@@ -248,6 +250,7 @@ impl RailPairTable {
         let (zs, ts) = scaled[..2 * nm].split_at_mut(nm);
         self.half_sum.shape(at, z);
         self.diff.shape(at, t);
+        let d_inv = &d_inv[..nm];
         for j in 0..nm {
             t[j] *= inv_lv;
             zs[j] = z[j] * d_inv[j];

@@ -199,6 +199,10 @@ pub struct VbiStepper<'a> {
     /// [M_w C_w] of contact row r as `(index in phi_uw, entry)`, rows split at `history_span`;
     history_terms: Vec<(u32, f64)>,
     history_span: Vec<u32>,
+    /// C_vwᵀ w_v and Fᵀ y of contact row r as `(index in w_v or y, entry)`, the rows of
+    /// `damping_vw_t` and `coupling_forward` split at `dot_span[r]` = [damping, forward].
+    dot_terms: Vec<(u32, f64)>,
+    dot_span: Vec<[u32; 2]>,
     /// C_vw φw into P R_v and −A Φ_a ξ into L⁻¹ P R_v (F's rows) as `(target, contact row,
     /// entry)`, targets in elimination order.
     damping_terms: Vec<(u32, u32, f64)>,
@@ -272,10 +276,12 @@ impl<'a> VbiStepper<'a> {
             b: zeros(n_w),
             r_b: zeros(n_m),
             lambda: zeros(n_w),
-            // p entries, and the Cholesky kernel's padding (kept zero).
-            s: zeros(n_w + 3),
+            // p entries, then scratch of the Cholesky kernel (2 (p + 3) values, kept finite).
+            s: zeros(2 * (n_w + 3)),
             history_terms: Vec::new(),
             history_span: vec![0],
+            dot_terms: Vec::new(),
+            dot_span: vec![[0, 0]],
             damping_terms: Vec::new(),
             forward_terms: Vec::new(),
             xv_new: zeros(n_v),
@@ -463,6 +469,25 @@ impl<'a> VbiStepper<'a> {
             }
             self.history_span.push(self.history_terms.len() as u32);
         }
+        self.dot_terms.clear();
+        self.dot_span.clear();
+        for &d in &self.dofs {
+            self.dot_terms.extend(
+                self.ops
+                    .damping_vw_t
+                    .row_entries(d)
+                    .map(|(j, v)| (j as u32, v)),
+            );
+            let damping_end = self.dot_terms.len() as u32;
+            self.dot_terms.extend(
+                self.ops
+                    .coupling_forward
+                    .row_entries(d)
+                    .map(|(j, v)| (j as u32, v)),
+            );
+            self.dot_span
+                .push([damping_end, self.dot_terms.len() as u32]);
+        }
         let listed = |rows: &super::sparse::SparseRows, dofs: &[usize], out: &mut Vec<_>| {
             out.clear();
             for (r, &d) in dofs.iter().enumerate() {
@@ -566,7 +591,9 @@ impl<'a> VbiStepper<'a> {
         ops.s_vv.forward_ordered(&mut self.y_v);
 
         // Contact-row loads b = [P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ S_vv⁻¹ R_v]_a.
-        let w_v = &self.uw_v[n_v..];
+        // (Each sum as SparseRows::row_dot takes it: from 0, the stored entries in order.)
+        let (w_v, y_v) = (&self.uw_v[n_v..2 * n_v], &self.y_v[..n_v]);
+        let mut row_start = 0;
         for r in 0..p {
             let d = self.dofs[r];
             let span = self.history_span[r] as usize..self.history_span[r + 1] as usize;
@@ -574,8 +601,17 @@ impl<'a> VbiStepper<'a> {
             for &(src, v) in &self.history_terms[span] {
                 history += v * self.phi_uw[src as usize];
             }
-            self.b[r] = self.wheelset_gravity_load(d) + history + ops.damping_vw_t.row_dot(d, w_v)
-                - ops.coupling_forward.row_dot(d, &self.y_v);
+            let [damping_end, row_end] = self.dot_span[r].map(|e| e as usize);
+            let (mut damping, mut forward) = (0.0, 0.0);
+            // SAFETY: the indices are columns of damping_vw_t (n_v) and coupling_forward (n_v).
+            for &(j, v) in &self.dot_terms[row_start..damping_end] {
+                damping += v * unsafe { *w_v.get_unchecked(j as usize) };
+            }
+            for &(j, v) in &self.dot_terms[damping_end..row_end] {
+                forward += v * unsafe { *y_v.get_unchecked(j as usize) };
+            }
+            row_start = row_end;
+            self.b[r] = self.wheelset_gravity_load(d) + history + damping - forward;
         }
 
         // r = u_b + C_b w_b + Φ_aᵀ b; g = D_b⁻¹ r, kept in xi_new (ξ = g − D_b⁻¹ Φ_aᵀ λ below,
