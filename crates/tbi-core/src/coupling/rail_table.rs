@@ -89,11 +89,17 @@ impl RailTable {
         match point {
             None => out.fill(0.0),
             Some(p) => {
-                // Sliced to the output's length: no bounds checks, the loop vectorises.
+                // Four modes at a time in registers, then the rest (see RailPairTable::rows).
                 let n = out.len();
-                let [v0, d0, v1, d1] = self.basis(p.segment).map(|b| &b[..n]);
-                for j in 0..n {
-                    out[j] = p.w[0] * v0[j] + p.w[1] * d0[j] + p.w[2] * v1[j] + p.w[3] * d1[j];
+                let [v0, d0, v1, d1] = self.basis(p.segment);
+                let b = [&v0[..n], &d0[..n], &v1[..n], &d1[..n]];
+                let whole = n & !3;
+                for j in (0..whole).step_by(LANES) {
+                    out[j..j + LANES].copy_from_slice(&hermite(p.w, b, j));
+                }
+                for j in whole..n {
+                    out[j] =
+                        p.w[0] * b[0][j] + p.w[1] * b[1][j] + p.w[2] * b[2][j] + p.w[3] * b[3][j];
                 }
             }
         }
@@ -248,13 +254,35 @@ impl RailPairTable {
         let nm = self.half_sum.n_modes;
         let (z, t) = rows[..2 * nm].split_at_mut(nm);
         let (zs, ts) = scaled[..2 * nm].split_at_mut(nm);
-        self.half_sum.shape(at, z);
-        self.diff.shape(at, t);
+        let Some(p) = at else {
+            for out in [z, t, zs, ts] {
+                out.fill(0.0);
+            }
+            return;
+        };
+        // One pass, four modes at a time in registers (the loads of a chunk come before its
+        // stores, so nothing has to be ruled out to vectorise it); per mode the operations of
+        // `RailTable::shape` and then the scalings, in that order.
+        let w = p.w;
+        let [s0, s1, s2, s3] = self.half_sum.basis(p.segment);
+        let [d0, d1, d2, d3] = self.diff.basis(p.segment);
+        let s = [&s0[..nm], &s1[..nm], &s2[..nm], &s3[..nm]];
+        let d = [&d0[..nm], &d1[..nm], &d2[..nm], &d3[..nm]];
         let d_inv = &d_inv[..nm];
-        for j in 0..nm {
-            t[j] *= inv_lv;
-            zs[j] = z[j] * d_inv[j];
-            ts[j] = t[j] * d_inv[j];
+        let whole = nm & !3;
+        for j in (0..whole).step_by(LANES) {
+            let zj = hermite(w, s, j);
+            let tj = mul(hermite(w, d, j), [inv_lv; LANES]);
+            let di = lanes_at(d_inv, j);
+            z[j..j + LANES].copy_from_slice(&zj);
+            t[j..j + LANES].copy_from_slice(&tj);
+            zs[j..j + LANES].copy_from_slice(&mul(zj, di));
+            ts[j..j + LANES].copy_from_slice(&mul(tj, di));
+        }
+        for j in whole..nm {
+            let zj = w[0] * s[0][j] + w[1] * s[1][j] + w[2] * s[2][j] + w[3] * s[3][j];
+            let tj = (w[0] * d[0][j] + w[1] * d[1][j] + w[2] * d[2][j] + w[3] * d[3][j]) * inv_lv;
+            (z[j], t[j], zs[j], ts[j]) = (zj, tj, zj * d_inv[j], tj * d_inv[j]);
         }
     }
 
@@ -276,6 +304,31 @@ impl RailPairTable {
             *tj = mul(*tj, inv_lv);
         }
     }
+}
+
+/// `v[j..j + 4]` by value.
+#[inline(always)]
+fn lanes_at(v: &[f64], j: usize) -> Lanes {
+    let mut r = [0.0; LANES];
+    r.copy_from_slice(&v[j..j + LANES]);
+    r
+}
+
+/// `w₀ b₀ + w₁ b₁ + w₂ b₂ + w₃ b₃` over `b_k[j..j + 4]`, lane by lane, summed left to right
+/// as `RailTable::shape` sums it.
+#[inline(always)]
+fn hermite(w: [f64; 4], b: [&[f64]; 4], j: usize) -> Lanes {
+    let (b0, b1, b2, b3) = (
+        lanes_at(b[0], j),
+        lanes_at(b[1], j),
+        lanes_at(b[2], j),
+        lanes_at(b[3], j),
+    );
+    let mut r = [0.0; LANES];
+    for l in 0..LANES {
+        r[l] = w[0] * b0[l] + w[1] * b1[l] + w[2] * b2[l] + w[3] * b3[l];
+    }
+    r
 }
 
 #[cfg(test)]
