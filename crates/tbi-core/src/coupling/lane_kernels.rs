@@ -17,6 +17,14 @@ pub type Lanes = [f64; LANES];
 
 pub const ZERO: Lanes = [0.0; LANES];
 
+/// `v[j..j + LANES]` by value (one bounds check; in registers, not aliasing any output).
+#[inline(always)]
+pub fn lanes_at(v: &[f64], j: usize) -> Lanes {
+    let mut r = ZERO;
+    r.copy_from_slice(&v[j..j + LANES]);
+    r
+}
+
 #[inline(always)]
 pub fn splat(v: f64) -> Lanes {
     [v; LANES]

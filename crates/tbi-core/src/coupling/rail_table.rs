@@ -10,7 +10,7 @@
 //! ([`RailLine::shape_at`], [`RailLine::slope_at`] at the nodes return them exactly), so the
 //! shapes equal `RailLine::shape_at` (tested).
 
-use super::lane_kernels::{mul, Lanes, LANES};
+use super::lane_kernels::{lanes_at, mul, Lanes, LANES};
 use crate::modal::RailLine;
 
 /// Nodal values and slopes of one rail line, `[node][value | slope][mode]`.
@@ -304,14 +304,6 @@ impl RailPairTable {
             *tj = mul(*tj, inv_lv);
         }
     }
-}
-
-/// `v[j..j + 4]` by value.
-#[inline(always)]
-fn lanes_at(v: &[f64], j: usize) -> Lanes {
-    let mut r = [0.0; LANES];
-    r.copy_from_slice(&v[j..j + LANES]);
-    r
 }
 
 /// `w₀ b₀ + w₁ b₁ + w₂ b₂ + w₃ b₃` over `b_k[j..j + 4]`, lane by lane, summed left to right
