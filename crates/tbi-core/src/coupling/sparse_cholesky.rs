@@ -136,13 +136,31 @@ impl Substitution {
             y.len() >= self.scale.len(),
             "vector shorter than the factor"
         );
-        let mut entries = self.entries.iter();
+        let entries = &self.entries[..];
+        let mut k = 0;
+        // SAFETY: stored rows and columns are indices < n <= y.len() (asserted above), and
+        // the row lengths add up to entries.len() (built so in `new`).
+        let at = |y: &[T], j: u32| unsafe { *y.get_unchecked(j as usize) };
         for &(i, len, inv) in &self.sequential {
-            // SAFETY: stored rows and columns are indices < n <= y.len() (asserted above).
-            let mut acc = unsafe { *y.get_unchecked(i as usize) };
-            for &(j, v) in entries.by_ref().take(len as usize) {
-                acc = sub(acc, v, unsafe { *y.get_unchecked(j as usize) });
+            let mut acc = at(y, i);
+            // Rows of one or two entries (most of them) without a loop; the same subtractions.
+            match len {
+                1 => {
+                    let (j, v) = unsafe { *entries.get_unchecked(k) };
+                    acc = sub(acc, v, at(y, j));
+                }
+                2 => {
+                    let [(j0, v0), (j1, v1)] =
+                        unsafe { [*entries.get_unchecked(k), *entries.get_unchecked(k + 1)] };
+                    acc = sub(sub(acc, v0, at(y, j0)), v1, at(y, j1));
+                }
+                _ => {
+                    for &(j, v) in unsafe { entries.get_unchecked(k..k + len as usize) } {
+                        acc = sub(acc, v, at(y, j));
+                    }
+                }
             }
+            k += len as usize;
             unsafe { *y.get_unchecked_mut(i as usize) = scale(acc, inv) };
         }
     }
