@@ -585,8 +585,11 @@ impl<'a> VbiStepper<'a> {
             );
         }
         let phi_w = &self.phi_uw[p..2 * p];
+        let y_v = &mut self.y_v[..n_v];
         for &(j, r, v) in &self.damping_terms {
-            self.y_v[j as usize] += phi_w[r as usize] * v;
+            // SAFETY: set_active lists targets < n_v (ranks of vehicle DOFs) and contact
+            // rows r < p (phi_w has p values).
+            unsafe { *y_v.get_unchecked_mut(j as usize) += *phi_w.get_unchecked(r as usize) * v };
         }
         ops.s_vv.forward_ordered(&mut self.y_v);
 
@@ -599,7 +602,8 @@ impl<'a> VbiStepper<'a> {
             let span = self.history_span[r] as usize..self.history_span[r + 1] as usize;
             let mut history = 0.0;
             for &(src, v) in &self.history_terms[span] {
-                history += v * self.phi_uw[src as usize];
+                // SAFETY: set_active lists sources < 2p (phi_uw has 2 n_w ≥ 2p values).
+                history += v * unsafe { *self.phi_uw.get_unchecked(src as usize) };
             }
             let [damping_end, row_end] = self.dot_span[r].map(|e| e as usize);
             let (mut damping, mut forward) = (0.0, 0.0);
@@ -669,8 +673,10 @@ impl<'a> VbiStepper<'a> {
         }
 
         // x_v = Pᵀ L⁻ᵀ (y − F_a Φ_a ξ).
+        let (y_v, s) = (&mut self.y_v[..n_v], &self.s[..p]);
         for &(j, r, v) in &self.forward_terms {
-            self.y_v[j as usize] += -self.s[r as usize] * v;
+            // SAFETY: set_active lists F's columns j < n_v and contact rows r < p.
+            unsafe { *y_v.get_unchecked_mut(j as usize) += -*s.get_unchecked(r as usize) * v };
         }
         ops.s_vv.backward(&mut self.y_v, &mut self.xv_new);
 
@@ -781,7 +787,10 @@ impl<'a> VbiStepper<'a> {
         );
         // The Φ_a parts, column by column of the contact rows (as listed by set_active).
         for &(j, src, v) in &self.force_terms {
-            force[j as usize] += phi_state[src as usize] * v;
+            // SAFETY: set_active lists x_w DOFs j < n_w and sources < 3p.
+            unsafe {
+                *force.get_unchecked_mut(j as usize) += *phi_state.get_unchecked(src as usize) * v
+            };
         }
         let lever = 0.5 / self.geo.half_gauge;
         let out = &mut out[..2 * self.wheelset_dofs.len()];
