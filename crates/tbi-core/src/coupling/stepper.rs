@@ -129,6 +129,17 @@ fn update(nk: NewmarkConstants, y_new: &[f64], y: &mut [f64], v: &mut [f64], a: 
     }
 }
 
+/// P_b of Eq. 12 for x_w DOF `d`: its gravity load, less the irregularity terms
+/// [K_w C_w M_w] [T η; T η̇; T η̈] on irregular track (`eta`).
+#[inline(always)]
+fn gravity_load(ops: &CoupledOperators, eta: Option<&[f64]>, d: usize) -> f64 {
+    let pb = ops.gravity_w[d];
+    match eta {
+        Some(eta) => pb - ops.wheelset.row_dot(d, eta),
+        None => pb,
+    }
+}
+
 /// The state of a coupled run and the work buffers of its step.
 pub struct VbiStepper<'a> {
     ops: &'a CoupledOperators,
@@ -359,13 +370,7 @@ impl<'a> VbiStepper<'a> {
     /// P_b of Eq. 12 for x_w DOF `d` at the current step.
     #[inline]
     fn wheelset_gravity_load(&self, d: usize) -> f64 {
-        let ops = self.ops;
-        let pb = ops.gravity_w[d];
-        if self.irregular {
-            pb - ops.wheelset.row_dot(d, &self.eta)
-        } else {
-            pb
-        }
+        gravity_load(self.ops, self.irregular.then_some(&self.eta[..]), d)
     }
 
     /// Position of the train's front at step `n` [m].
@@ -596,16 +601,19 @@ impl<'a> VbiStepper<'a> {
         // Contact-row loads b = [P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ S_vv⁻¹ R_v]_a.
         // (Each sum as SparseRows::row_dot takes it: from 0, the stored entries in order.)
         let (w_v, y_v) = (&self.uw_v[n_v..2 * n_v], &self.y_v[..n_v]);
+        // (Sliced to p rows up front: one bounds check per slice, none per row.)
+        let (dofs, b) = (&self.dofs[..p], &mut self.b[..p]);
+        let (history_span, dot_span) = (&self.history_span[..p + 1], &self.dot_span[..p]);
         let mut row_start = 0;
         for r in 0..p {
-            let d = self.dofs[r];
-            let span = self.history_span[r] as usize..self.history_span[r + 1] as usize;
+            let d = dofs[r];
+            let span = history_span[r] as usize..history_span[r + 1] as usize;
             let mut history = 0.0;
             for &(src, v) in &self.history_terms[span] {
                 // SAFETY: set_active lists sources < 2p (phi_uw has 2 n_w ≥ 2p values).
                 history += v * unsafe { *self.phi_uw.get_unchecked(src as usize) };
             }
-            let [damping_end, row_end] = self.dot_span[r].map(|e| e as usize);
+            let [damping_end, row_end] = dot_span[r].map(|e| e as usize);
             let (mut damping, mut forward) = (0.0, 0.0);
             // SAFETY: the indices are columns of damping_vw_t (n_v) and coupling_forward (n_v).
             for &(j, v) in &self.dot_terms[row_start..damping_end] {
@@ -615,7 +623,8 @@ impl<'a> VbiStepper<'a> {
                 forward += v * unsafe { *y_v.get_unchecked(j as usize) };
             }
             row_start = row_end;
-            self.b[r] = self.wheelset_gravity_load(d) + history + damping - forward;
+            let gravity = gravity_load(ops, self.irregular.then_some(&self.eta[..]), d);
+            b[r] = gravity + history + damping - forward;
         }
 
         // r = u_b + C_b w_b + Φ_aᵀ b; g = D_b⁻¹ r, kept in xi_new (ξ = g − D_b⁻¹ Φ_aᵀ λ below,
@@ -664,11 +673,12 @@ impl<'a> VbiStepper<'a> {
             // t_{n+1}), for the wheel forces without projecting ξ̇, ξ̈ again.
             let (x, rest) = self.phi_state[..3 * p].split_at_mut(p);
             let (v, a) = rest.split_at_mut(p);
+            let (phi_u, phi_w) = self.phi_uw[..2 * p].split_at(p);
             for r in 0..p {
-                let s = self.s[r];
+                let s = self.s[..p][r];
                 x[r] = s;
-                v[r] = nk.a1 * s - self.phi_uw[p + r];
-                a[r] = nk.a0 * s - self.phi_uw[r];
+                v[r] = nk.a1 * s - phi_w[r];
+                a[r] = nk.a0 * s - phi_u[r];
             }
         }
 
