@@ -201,17 +201,20 @@ fn cholesky_generic(
 /// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`] (row stride `ps`).
 #[inline(always)]
 pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, ps: usize, x: &mut [f64]) {
-    let x = &mut x[..p];
+    let (x, inv_diag) = (&mut x[..p], &inv_diag[..p]);
+    // Row i of L as a slice of length i (the rows cut once, not per use).
+    let row = |i: usize| &l[i * ps..i * ps + i];
     for i in 0..p {
-        x[i] = (x[i] - dot(&l[i * ps..i * ps + i], &x[..i])) * inv_diag[i];
+        let (head, rest) = x.split_at_mut(i);
+        rest[0] = (rest[0] - dot(row(i), head)) * inv_diag[i];
     }
     // Lᵀ x = y from the last row: once x_i is known, take its column of Lᵀ (row i of L)
     // out of the rows above.
     for i in (0..p).rev() {
-        let xi = x[i] * inv_diag[i];
-        x[i] = xi;
-        let (head, _) = x.split_at_mut(i);
-        for (h, &lij) in head.iter_mut().zip(&l[i * ps..i * ps + i]) {
+        let (head, rest) = x.split_at_mut(i);
+        let xi = rest[0] * inv_diag[i];
+        rest[0] = xi;
+        for (h, &lij) in head.iter_mut().zip(row(i)) {
             *h -= lij * xi;
         }
     }
