@@ -204,9 +204,9 @@ pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, ps: usize, x: &mut 
     let (x, inv_diag) = (&mut x[..p], &inv_diag[..p]);
     // Row i of L as a slice of length i (the rows cut once, not per use).
     let row = |i: usize| &l[i * ps..i * ps + i];
-    for i in 0..p {
+    for (i, &inv) in inv_diag.iter().enumerate() {
         let (head, rest) = x.split_at_mut(i);
-        rest[0] = (rest[0] - dot(row(i), head)) * inv_diag[i];
+        rest[0] = (rest[0] - dot(row(i), head)) * inv;
     }
     // Lᵀ x = y from the last row: once x_i is known, take its column of Lᵀ (row i of L)
     // out of the rows above.
@@ -353,15 +353,12 @@ mod avx2 {
     unsafe fn dot4(a: *const f64, b: [*const f64; 4], n: usize) -> __m256d {
         let mut acc = [_mm256_setzero_pd(); 4];
         let full = n & !3;
-        let chunk = |acc: &mut [__m256d; 4], j: usize| {
+        let mut j = 0;
+        while j < full {
             let x = _mm256_loadu_pd(a.add(j));
             for m in 0..4 {
                 acc[m] = _mm256_add_pd(acc[m], _mm256_mul_pd(x, _mm256_loadu_pd(b[m].add(j))));
             }
-        };
-        let mut j = 0;
-        while j < full {
-            chunk(&mut acc, j);
             j += 4;
         }
         let mut tail = _mm256_setzero_pd();

@@ -78,11 +78,11 @@ impl SparseRows {
     /// # Panics
     /// If an index in `order` is not a row.
     pub fn rows_in(&self, order: &[u32]) -> Self {
-        let rows: Vec<&[(u32, f64)]> = order.iter().map(|&i| self.row(i as usize)).collect();
         assert!(
             order.iter().all(|&i| (i as usize) < self.n_rows),
             "row out of range"
         );
+        let rows: Vec<&[(u32, f64)]> = order.iter().map(|&i| self.row(i as usize)).collect();
         Self::from_rows(&rows, self.n_cols)
     }
 

@@ -236,12 +236,9 @@ impl SparseCholesky {
     /// If `y` is shorter than n.
     #[inline]
     pub fn forward_ordered(&self, y: &mut [f64]) {
-        let y = &mut y[..self.n];
-        // The scaling of the empty rows (forward's permutation pass, without the gather).
-        for (yi, &s) in y.iter_mut().zip(&self.lower.scale) {
-            *yi *= s;
-        }
-        self.lower.finish(y);
+        // The scaling of the empty rows (forward's permutation pass, without the gather),
+        // then the rows with entries.
+        self.lower.apply(&mut y[..self.n]);
     }
 
     /// The first half of [`SparseCholesky::solve`]: `y = L⁻¹ P b` (y in elimination order).

@@ -292,7 +292,7 @@ impl<'a> VbiStepper<'a> {
             history_terms: Vec::new(),
             history_span: vec![0],
             dot_terms: Vec::new(),
-            dot_span: vec![[0, 0]],
+            dot_span: Vec::new(),
             damping_terms: Vec::new(),
             forward_terms: Vec::new(),
             xv_new: zeros(n_v),
@@ -474,41 +474,27 @@ impl<'a> VbiStepper<'a> {
             }
             self.history_span.push(self.history_terms.len() as u32);
         }
+        // C_vw and F of the contact rows, once for the dot products of b (row r's damping
+        // entries then its F entries, split at dot_span[r]) and once as the scatters into
+        // P R_v (targets in elimination order) and into L⁻¹ P R_v.
         self.dot_terms.clear();
         self.dot_span.clear();
-        for &d in &self.dofs {
-            self.dot_terms.extend(
-                self.ops
-                    .damping_vw_t
-                    .row_entries(d)
-                    .map(|(j, v)| (j as u32, v)),
-            );
+        self.damping_terms.clear();
+        self.forward_terms.clear();
+        let rank = &self.ops.elimination_rank;
+        for (r, &d) in self.dofs.iter().enumerate() {
+            for (j, v) in self.ops.damping_vw_t.row_entries(d) {
+                self.dot_terms.push((j as u32, v));
+                self.damping_terms.push((rank[j], r as u32, v));
+            }
             let damping_end = self.dot_terms.len() as u32;
-            self.dot_terms.extend(
-                self.ops
-                    .coupling_forward
-                    .row_entries(d)
-                    .map(|(j, v)| (j as u32, v)),
-            );
+            for (j, v) in self.ops.coupling_forward.row_entries(d) {
+                self.dot_terms.push((j as u32, v));
+                self.forward_terms.push((j as u32, r as u32, v));
+            }
             self.dot_span
                 .push([damping_end, self.dot_terms.len() as u32]);
         }
-        let listed = |rows: &super::sparse::SparseRows, dofs: &[usize], out: &mut Vec<_>| {
-            out.clear();
-            for (r, &d) in dofs.iter().enumerate() {
-                out.extend(rows.row_entries(d).map(|(j, v)| (j as u32, r as u32, v)));
-            }
-        };
-        listed(&self.ops.damping_vw_t, &self.dofs, &mut self.damping_terms);
-        // C_vw φw enters P R_v: its targets are positions in elimination order.
-        for (j, _, _) in &mut self.damping_terms {
-            *j = self.ops.elimination_rank[*j as usize];
-        }
-        listed(
-            &self.ops.coupling_forward,
-            &self.dofs,
-            &mut self.forward_terms,
-        );
         self.force_terms.clear();
         for order in 0..3 {
             for (r, &d) in self.dofs.iter().enumerate() {
@@ -674,8 +660,9 @@ impl<'a> VbiStepper<'a> {
             let (x, rest) = self.phi_state[..3 * p].split_at_mut(p);
             let (v, a) = rest.split_at_mut(p);
             let (phi_u, phi_w) = self.phi_uw[..2 * p].split_at(p);
+            let phi_xi = &self.s[..p];
             for r in 0..p {
-                let s = self.s[..p][r];
+                let s = phi_xi[r];
                 x[r] = s;
                 v[r] = nk.a1 * s - phi_w[r];
                 a[r] = nk.a0 * s - phi_u[r];
