@@ -367,6 +367,46 @@ mod avx2 {
             tail = _mm256_add_pd(tail, _mm256_mul_pd(_mm256_broadcast_sd(&*a.add(j)), y));
             j += 1;
         }
+        reduce(acc, tail)
+    }
+
+    /// [`dot4`] of two vectors `a₀`, `a₁` with the same four `b`: each chunk of a `b` is
+    /// loaded once for both (the same sums per product).
+    ///
+    /// # Safety
+    /// AVX2 is available; `a₀`, `a₁` and every `b[m]` point to at least `n` values.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn dot2x4(a: [*const f64; 2], b: [*const f64; 4], n: usize) -> [__m256d; 2] {
+        let mut acc0 = [_mm256_setzero_pd(); 4];
+        let mut acc1 = [_mm256_setzero_pd(); 4];
+        let full = n & !3;
+        let mut j = 0;
+        while j < full {
+            let x0 = _mm256_loadu_pd(a[0].add(j));
+            let x1 = _mm256_loadu_pd(a[1].add(j));
+            for m in 0..4 {
+                let y = _mm256_loadu_pd(b[m].add(j));
+                acc0[m] = _mm256_add_pd(acc0[m], _mm256_mul_pd(x0, y));
+                acc1[m] = _mm256_add_pd(acc1[m], _mm256_mul_pd(x1, y));
+            }
+            j += 4;
+        }
+        let (mut tail0, mut tail1) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        while j < n {
+            let y = _mm256_setr_pd(*b[0].add(j), *b[1].add(j), *b[2].add(j), *b[3].add(j));
+            tail0 = _mm256_add_pd(tail0, _mm256_mul_pd(_mm256_broadcast_sd(&*a[0].add(j)), y));
+            tail1 = _mm256_add_pd(tail1, _mm256_mul_pd(_mm256_broadcast_sd(&*a[1].add(j)), y));
+            j += 1;
+        }
+        [reduce(acc0, tail0), reduce(acc1, tail1)]
+    }
+
+    /// The four dot products from their chunk sums: `(c₀ + c₂) + (c₁ + c₃)` of each, plus
+    /// its tail.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn reduce(acc: [__m256d; 4], tail: __m256d) -> __m256d {
         let halves = |u: __m256d, v: __m256d| {
             // (u₀ + u₂, u₁ + u₃, v₀ + v₂, v₁ + v₃)
             _mm256_add_pd(
@@ -416,28 +456,48 @@ mod avx2 {
         check_gram(a, b, n, p, add, z, ps);
         let (a, b, z) = (a.as_ptr(), b.as_ptr(), z.as_mut_ptr());
         let add = add.as_ptr();
-        for r in 0..p {
-            let (zr, addr) = (z.add(r * ps), add.add(r * ps));
-            // Columns s ≤ r in blocks of four, each stored whole: a block running past the
-            // diagonal writes sums into the padding, zeroed below. Its columns past p − 1 repeat
-            // column r (computed, not kept).
+        // Columns s in blocks of four, each stored whole: a block running past the diagonal
+        // writes sums into the padding, zeroed below; its columns past p − 1 repeat column
+        // p − 1 (computed, not kept).
+        // SAFETY (all accesses): rows < p and columns s0 + m or p − 1 < p lie within a and
+        // b (n · p values); entries r·ps + s with s ≤ r + 3 < ps lie within z and add
+        // (p · ps values).
+        let block = |s0: usize| {
+            let first = b.add(s0 * n);
+            if s0 + 3 < p {
+                [first, first.add(n), first.add(2 * n), first.add(3 * n)]
+            } else {
+                let col = |m: usize| b.add((s0 + m).min(p - 1) * n);
+                [col(0), col(1), col(2), col(3)]
+            }
+        };
+        let store = |r: usize, s0: usize, d: __m256d| {
+            let (zr, addr) = (z.add(r * ps + s0), add.add(r * ps + s0));
+            _mm256_storeu_pd(zr, _mm256_add_pd(_mm256_loadu_pd(addr), d));
+        };
+        // Rows in pairs (r, r + 1), r even: both have the blocks s0 = 0, 4, … ≤ r, each
+        // column chunk loaded once for the two rows.
+        let mut r = 0;
+        while r + 1 < p {
             let mut s0 = 0;
             while s0 <= r {
-                // SAFETY: rows r, and s0 + m or r, < p lie within a and b (n · p values);
-                // entries r·ps + s with s ≤ r + 3 < ps lie within z and add (p · ps values).
-                let first = b.add(s0 * n);
-                let cols = if s0 + 3 < p {
-                    [first, first.add(n), first.add(2 * n), first.add(3 * n)]
-                } else {
-                    let col = |m: usize| b.add((s0 + m).min(r) * n);
-                    [col(0), col(1), col(2), col(3)]
-                };
-                let d = dot4(a.add(r * n), cols, n);
-                _mm256_storeu_pd(zr.add(s0), _mm256_add_pd(_mm256_loadu_pd(addr.add(s0)), d));
+                let [d0, d1] = dot2x4([a.add(r * n), a.add((r + 1) * n)], block(s0), n);
+                store(r, s0, d0);
+                store(r + 1, s0, d1);
                 s0 += 4;
             }
+            r += 2;
+        }
+        if r < p {
+            let mut s0 = 0;
+            while s0 <= r {
+                store(r, s0, dot4(a.add(r * n), block(s0), n));
+                s0 += 4;
+            }
+        }
+        for r in 0..p {
             for t in 1..4 {
-                *zr.add(r + t) = 0.0;
+                *z.add(r * ps + r + t) = 0.0;
             }
         }
     }
