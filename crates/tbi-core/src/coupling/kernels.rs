@@ -26,6 +26,25 @@ pub fn project(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
     project_generic(cols, n, p, v, out)
 }
 
+/// [`project`] of two vectors at once, `u` into `out_u` and `w` into `out_w` (the same sums;
+/// each column is read once for both).
+#[inline(always)]
+pub fn project_pair(
+    cols: &[f64],
+    n: usize,
+    p: usize,
+    [u, w]: [&[f64]; 2],
+    [out_u, out_w]: [&mut [f64]; 2],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { avx2::project_pair(cols, n, p, [u, w], [out_u, out_w]) };
+    }
+    project_generic(cols, n, p, u, out_u);
+    project_generic(cols, n, p, w, out_w);
+}
+
 /// `out[j] += α Σ_r coef[r] cols[r n + j]` for j < n.
 #[inline(always)]
 pub fn combine(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], out: &mut [f64]) {
@@ -439,6 +458,35 @@ mod avx2 {
         }
     }
 
+    /// [`super::project_pair`].
+    ///
+    /// # Safety
+    /// AVX2 is available.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn project_pair(
+        cols: &[f64],
+        n: usize,
+        p: usize,
+        [u, w]: [&[f64]; 2],
+        [out_u, out_w]: [&mut [f64]; 2],
+    ) {
+        let (cols, u, w) = (&cols[..n * p], &u[..n], &w[..n]);
+        let (out_u, out_w) = (&mut out_u[..p], &mut out_w[..p]);
+        let base = cols.as_ptr();
+        let blocks = p / 4;
+        for k in 0..blocks {
+            // SAFETY: columns 4k..4k+3 < p lie within cols (n · p values).
+            let c = |m: usize| base.add((4 * k + m) * n);
+            let [du, dw] = dot2x4([u.as_ptr(), w.as_ptr()], [c(0), c(1), c(2), c(3)], n);
+            _mm256_storeu_pd(out_u.as_mut_ptr().add(4 * k), du);
+            _mm256_storeu_pd(out_w.as_mut_ptr().add(4 * k), dw);
+        }
+        for r in 4 * blocks..p {
+            let col = &cols[r * n..(r + 1) * n];
+            (out_u[r], out_w[r]) = (dot(col, u), dot(col, w));
+        }
+    }
+
     /// [`super::gram`].
     ///
     /// # Safety
@@ -530,6 +578,11 @@ mod tests {
                 project(&a, n, p, &v, &mut o1);
                 project_generic(&a, n, p, &v, &mut o2);
                 assert_eq!(o1, o2, "project n={n} p={p}");
+                let w: Vec<f64> = v.iter().map(|x| 1.0 - 3.0 * x).collect();
+                let (mut pu, mut pw) = (vec![0.0; p], vec![0.0; p]);
+                project_pair(&a, n, p, [&v, &w], [&mut pu, &mut pw]);
+                project_generic(&a, n, p, &w, &mut o2);
+                assert_eq!((&pu, &pw), (&o1, &o2), "project_pair n={n} p={p}");
                 let (mut z1, mut z2) = (vec![0.5; p * ps], vec![0.5; p * ps]);
                 gram(&a, &b, n, p, &add, &mut z1, ps);
                 gram_generic(&a, &b, n, p, &add, &mut z2, ps);

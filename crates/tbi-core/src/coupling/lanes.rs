@@ -218,8 +218,8 @@ impl<'a> LaneStepper<'a> {
         for l in 0..LANES {
             let (geo, profile) = (st.lanes[l].geo, st.lanes[l].profile);
             match VbiStepper::new(ops, train, geo, profile) {
-                Ok(one) => {
-                    put(&mut st.veh, l, &one.veh);
+                Ok(mut one) => {
+                    put(&mut st.veh, l, one.hinge_state());
                     put(&mut st.xi, l, &one.xi);
                     put(&mut st.vi, l, &one.vi);
                     put(&mut st.ai, l, &one.ai);

@@ -42,12 +42,15 @@ pub struct CoupledOperators {
     pub(crate) n_m: usize,
     /// [M_v C_v] (n_v × 2n_v) on [u_v; w_v]: the Newmark history term of R_v.
     pub(crate) history_v: SparseRows,
-    /// [`Self::history_v`], [`Self::gravity_v`] and [`Self::wheelsets_on_vehicle`] with the
-    /// vehicle rows in the elimination order of [`Self::s_vv`] (`elimination_rank[i]` = the
-    /// position of DOF i): the single-run step forms P R_v directly, without the gather.
+    /// [`Self::history_v`], [`Self::gravity_v`], [`Self::wheelsets_on_vehicle`] and
+    /// [`Self::vehicle_on_wheelsets`] with the vehicle DOFs (rows and columns) in the
+    /// elimination order of [`Self::s_vv`] (`elimination_rank[i]` = the position of DOF i):
+    /// the single-run step keeps its vehicle state in that order, so it forms P R_v and
+    /// takes P x_v = L⁻ᵀ (…) without a gather or scatter.
     pub(crate) history_v_eliminated: SparseRows,
     pub(crate) gravity_v_eliminated: Vec<f64>,
     pub(crate) wheelsets_on_vehicle_eliminated: SparseRows,
+    pub(crate) vehicle_on_wheelsets_eliminated: SparseRows,
     pub(crate) elimination_rank: Vec<u32>,
     /// [K_vwᵀ C_vwᵀ] (n_w × 2n_v) on [x_v; ẋ_v]: the vehicle part of the wheelset forces.
     pub(crate) vehicle_on_wheelsets: SparseRows,
@@ -168,22 +171,28 @@ impl CoupledOperators {
         for (k, &i) in order.iter().enumerate() {
             elimination_rank[i as usize] = k as u32;
         }
+        // The ranks of [x; ẋ] (or [u; w]) over 2 n_v columns.
+        let rank_pair: Vec<u32> = (0..2 * n_v)
+            .map(|c| elimination_rank[c % n_v] + if c < n_v { 0 } else { n_v as u32 })
+            .collect();
+        let vehicle_on_wheelsets = SparseRows::from_dense_blocks(&[
+            &m.stiffness_vw.transpose(),
+            &m.damping_vw.transpose(),
+        ]);
         Ok(CoupledOperators {
             newmark,
             coords,
             n_v,
             n_w,
             n_m,
-            history_v_eliminated: history_v.rows_in(order),
+            history_v_eliminated: history_v.rows_in(order).columns_renamed(&rank_pair),
             gravity_v_eliminated: order.iter().map(|&i| m.gravity_v[i as usize]).collect(),
             wheelsets_on_vehicle_eliminated: wheelsets_on_vehicle
                 .columns_renamed(&elimination_rank),
+            vehicle_on_wheelsets_eliminated: vehicle_on_wheelsets.columns_renamed(&rank_pair),
             elimination_rank,
             history_v,
-            vehicle_on_wheelsets: SparseRows::from_dense_blocks(&[
-                &m.stiffness_vw.transpose(),
-                &m.damping_vw.transpose(),
-            ]),
+            vehicle_on_wheelsets,
             wheelsets_on_vehicle,
             damping_vw_t: SparseRows::from_dense_transposed(&m.damping_vw),
             coupling_t,

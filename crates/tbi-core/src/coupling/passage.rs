@@ -149,10 +149,15 @@ pub(crate) fn simulate_vbi_in(
     let (n_v, n_m, n_ws) = (ops.n_v, ops.n_m, train.n_wheelsets());
     let bodies = train.car_bodies();
     let map = train.dof_map();
-    // Car-body heights in the stepper's coordinates (q̈, not x_v, is at hand every step).
+    // Car-body heights in the stepper's coordinates and order (q̈, not x_v, is at hand every
+    // step).
+    let rank = &ops.elimination_rank;
     let expressions: Vec<Vec<(usize, f64)>> = bodies
         .iter()
-        .map(|&b| ops.coordinates().bounce_expression(map, b))
+        .map(|&b| {
+            let e = ops.coordinates().bounce_expression(map, b);
+            e.into_iter().map(|(i, c)| (rank[i] as usize, c)).collect()
+        })
         .collect();
     let mut modal = ModalHistory {
         n_steps,

@@ -241,6 +241,16 @@ impl SparseCholesky {
         self.lower.apply(&mut y[..self.n]);
     }
 
+    /// [`SparseCholesky::backward`] with the solution left in elimination order
+    /// (`P x = L⁻ᵀ y` in place of y).
+    ///
+    /// # Panics
+    /// If `y` is shorter than n.
+    #[inline]
+    pub fn backward_ordered(&self, y: &mut [f64]) {
+        self.upper.apply(&mut y[..self.n]);
+    }
+
     /// The first half of [`SparseCholesky::solve`]: `y = L⁻¹ P b` (y in elimination order).
     ///
     /// # Panics

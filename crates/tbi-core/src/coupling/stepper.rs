@@ -154,9 +154,12 @@ pub struct VbiStepper<'a> {
     wheelset_dofs: Vec<[usize; 2]>,
     step: usize,
     /// Vehicle state [q; q̇; q̈] (3 n_v) at the current step, in the operators' coordinates
-    /// (x_v = T q).
-    pub(super) veh: Vec<f64>,
-    /// [x_v; ẋ_v; ẍ_v] converted for [`VbiStepper::vehicle_state`] (hinged trains only).
+    /// (x_v = T q) and each third in the elimination order of S_vv: `veh[rank[i]]` = q_i
+    /// ([`CoupledOperators::elimination_rank`]), so the vehicle solve needs no permutation.
+    veh: Vec<f64>,
+    /// [q; q̇; q̈] in DOF order, and [x_v; ẋ_v; ẍ_v] (hinged trains only), converted for
+    /// [`VbiStepper::vehicle_state`].
+    hinge: Vec<f64>,
     seed: Vec<f64>,
     /// Modal state ξ, ξ̇, ξ̈ at the current step.
     pub(super) xi: Vec<f64>,
@@ -218,7 +221,6 @@ pub struct VbiStepper<'a> {
     /// entry)`, targets in elimination order.
     damping_terms: Vec<(u32, u32, f64)>,
     forward_terms: Vec<(u32, u32, f64)>,
-    xv_new: Vec<f64>,
     xi_new: Vec<f64>,
     force: Vec<f64>,
 }
@@ -254,6 +256,7 @@ impl<'a> VbiStepper<'a> {
                 .collect(),
             step: 0,
             veh: zeros(3 * n_v),
+            hinge: zeros(3 * n_v),
             seed: zeros(if ops.coords.is_identity() { 0 } else { 3 * n_v }),
             xi: zeros(n_m),
             vi: zeros(n_m),
@@ -295,7 +298,6 @@ impl<'a> VbiStepper<'a> {
             dot_span: Vec::new(),
             damping_terms: Vec::new(),
             forward_terms: Vec::new(),
-            xv_new: zeros(n_v),
             xi_new: zeros(n_m),
             force: zeros(n_w),
         };
@@ -326,8 +328,14 @@ impl<'a> VbiStepper<'a> {
             .cholesky()
             .ok_or_else(|| Error::invalid("train", train.name(), "M_v is not positive definite"))?
             .solve(&f);
-        ops.coords.to_hinge(x0.as_slice(), &mut self.veh[..n_v]);
-        ops.coords.to_hinge(a0.as_slice(), &mut self.veh[2 * n_v..]);
+        let rank = &ops.elimination_rank;
+        for (k, x) in [(0, &x0), (2, &a0)] {
+            let q = &mut self.hinge[k * n_v..(k + 1) * n_v];
+            ops.coords.to_hinge(x.as_slice(), q);
+            for (i, &qi) in q.iter().enumerate() {
+                self.veh[k * n_v + rank[i] as usize] = qi;
+            }
+        }
         // (I + Φ_aᵀ M_w Φ_a) ξ̈ = Φ_aᵀ [P_b − K_vwᵀ x_v]_a (ξ = ξ̇ = 0, ẋ_v = 0).
         let p = self.dofs.len();
         if p > 0 {
@@ -336,7 +344,9 @@ impl<'a> VbiStepper<'a> {
             for r in 0..p {
                 let d = self.dofs[r];
                 let pb = self.wheelset_gravity_load(d)
-                    - ops.vehicle_on_wheelsets.row_dot(d, &self.veh[..2 * n_v]);
+                    - ops
+                        .vehicle_on_wheelsets_eliminated
+                        .row_dot(d, &self.veh[..2 * n_v]);
                 let col_r = &self.phi[r * n_m..(r + 1) * n_m];
                 for j in 0..n_m {
                     rhs_b[j] += pb * col_r[j];
@@ -484,7 +494,7 @@ impl<'a> VbiStepper<'a> {
         let rank = &self.ops.elimination_rank;
         for (r, &d) in self.dofs.iter().enumerate() {
             for (j, v) in self.ops.damping_vw_t.row_entries(d) {
-                self.dot_terms.push((j as u32, v));
+                self.dot_terms.push((rank[j], v));
                 self.damping_terms.push((rank[j], r as u32, v));
             }
             let damping_end = self.dot_terms.len() as u32;
@@ -553,8 +563,7 @@ impl<'a> VbiStepper<'a> {
             &mut self.w_b,
         );
         let (phi_u, phi_w) = self.phi_uw[..2 * p].split_at_mut(p);
-        kernels::project(&self.phi, n_m, p, &self.u_b, phi_u);
-        kernels::project(&self.phi, n_m, p, &self.w_b, phi_w);
+        kernels::project_pair(&self.phi, n_m, p, [&self.u_b, &self.w_b], [phi_u, phi_w]);
 
         // P R_v (Eq. 11 plus the Newmark history terms, rows in elimination order) and
         // y = L⁻¹ P R_v.
@@ -669,18 +678,18 @@ impl<'a> VbiStepper<'a> {
             }
         }
 
-        // x_v = Pᵀ L⁻ᵀ (y − F_a Φ_a ξ).
+        // P x_v = L⁻ᵀ (y − F_a Φ_a ξ) (the state is kept in elimination order).
         let (y_v, s) = (&mut self.y_v[..n_v], &self.s[..p]);
         for &(j, r, v) in &self.forward_terms {
             // SAFETY: set_active lists F's columns j < n_v and contact rows r < p.
             unsafe { *y_v.get_unchecked_mut(j as usize) += -*s.get_unchecked(r as usize) * v };
         }
-        ops.s_vv.backward(&mut self.y_v, &mut self.xv_new);
+        ops.s_vv.backward_ordered(&mut self.y_v);
 
         {
             let (x, rest) = self.veh.split_at_mut(n_v);
             let (v, a) = rest.split_at_mut(n_v);
-            update(nk, &self.xv_new, x, v, a);
+            update(nk, &self.y_v, x, v, a);
         }
         update(nk, &self.xi_new, &mut self.xi, &mut self.vi, &mut self.ai);
         self.step = n1;
@@ -716,21 +725,38 @@ impl<'a> VbiStepper<'a> {
     /// Vehicle DOFs x_v, ẋ_v, ẍ_v (the seed's, [`VbiTrain::dof_map`]) at the current step.
     pub fn vehicle_state(&mut self) -> (&[f64], &[f64], &[f64]) {
         let n = self.ops.n_v;
+        self.fill_hinge();
         let coords = &self.ops.coords;
         let state = if coords.is_identity() {
-            &self.veh
+            &self.hinge
         } else {
             for k in 0..3 {
                 let span = k * n..(k + 1) * n;
-                coords.to_seed(&self.veh[span.clone()], &mut self.seed[span]);
+                coords.to_seed(&self.hinge[span.clone()], &mut self.seed[span]);
             }
             &self.seed
         };
         (&state[..n], &state[n..2 * n], &state[2 * n..])
     }
 
-    /// q̈ (x_v = T q, [`CoupledOperators::coordinates`]) at the current step: for quantities
-    /// that are expressions in the vehicle DOFs, converted once instead of every step.
+    /// [q; q̇; q̈] in DOF order (3 n_v) at the current step.
+    pub(super) fn hinge_state(&mut self) -> &[f64] {
+        self.fill_hinge();
+        &self.hinge
+    }
+
+    fn fill_hinge(&mut self) {
+        let n = self.ops.n_v;
+        for (q, state) in self.hinge.chunks_exact_mut(n).zip(self.veh.chunks_exact(n)) {
+            for (qi, &k) in q.iter_mut().zip(&self.ops.elimination_rank) {
+                *qi = state[k as usize];
+            }
+        }
+    }
+
+    /// q̈ (x_v = T q, [`CoupledOperators::coordinates`]) at the current step, in the
+    /// elimination order (q̈_i at `elimination_rank[i]`): for quantities that are expressions
+    /// in the vehicle DOFs, mapped once instead of converted every step.
     pub fn hinge_acceleration(&self) -> &[f64] {
         &self.veh[2 * self.ops.n_v..]
     }
@@ -770,7 +796,7 @@ impl<'a> VbiStepper<'a> {
         let (n_v, n_w) = (ops.n_v, ops.n_w);
         // x_w = Φ_a ξ + T η: the vehicle and T η parts over every wheelset, then the Φ_a parts
         // column by column of the contact rows.
-        ops.vehicle_on_wheelsets.mul_offset(
+        ops.vehicle_on_wheelsets_eliminated.mul_offset(
             &self.veh[..2 * n_v],
             &ops.neg_gravity_w,
             &mut self.force,
