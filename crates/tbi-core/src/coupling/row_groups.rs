@@ -98,15 +98,80 @@ impl RowGroups {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn mul_add_avx2(&self, s: f64, x: &[f64], y: &mut [f64]) {
-        // SAFETY: x.len() >= n_cols (checked by the caller).
-        self.mul_add_with(s, y, |g| unsafe { self.group_sums_avx2(x, g) });
+        use std::arch::x86_64::{
+            _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+        };
+        let (scale, out) = (_mm256_set1_pd(s), y.as_mut_ptr());
+        // SAFETY: x.len() >= n_cols and y.len() >= n_rows (checked by the caller); group g
+        // writes rows 4g..4g + 4 <= n_rows.
+        self.whole_groups_avx2(x, |g, acc| {
+            let rows = out.add(4 * g);
+            let sum = _mm256_add_pd(_mm256_loadu_pd(rows), _mm256_mul_pd(scale, acc));
+            _mm256_storeu_pd(rows, sum);
+        });
+        let whole = self.n_rows / 4;
+        if self.n_rows % 4 != 0 {
+            let v = self.group_sums_avx2(x, whole);
+            for (yi, v) in y[4 * whole..self.n_rows].iter_mut().zip(v) {
+                *yi += s * v;
+            }
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn mul_offset_avx2(&self, x: &[f64], c: &[f64], y: &mut [f64]) {
-        // SAFETY: x.len() >= n_cols (checked by the caller).
-        self.mul_offset_with(c, y, |g| unsafe { self.group_sums_avx2(x, g) });
+        use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_storeu_pd};
+        let (offsets, out) = (c.as_ptr(), y.as_mut_ptr());
+        // SAFETY: x.len() >= n_cols, c.len() and y.len() >= n_rows (checked by the caller);
+        // group g reads and writes rows 4g..4g + 4 <= n_rows.
+        self.whole_groups_avx2(x, |g, acc| {
+            let sum = _mm256_add_pd(acc, _mm256_loadu_pd(offsets.add(4 * g)));
+            _mm256_storeu_pd(out.add(4 * g), sum);
+        });
+        let whole = self.n_rows / 4;
+        if self.n_rows % 4 != 0 {
+            let v = self.group_sums_avx2(x, whole);
+            let rest = y[4 * whole..self.n_rows].iter_mut().zip(&c[4 * whole..]);
+            for ((yi, &ci), v) in rest.zip(v) {
+                *yi = v + ci;
+            }
+        }
+    }
+
+    /// The four row sums of each whole group g (rows 4g..4g + 4 ≤ n_rows), as
+    /// [`RowGroups::group_sums`] forms them, passed to `store(g, sums)`: one pass over the
+    /// slots of all groups, without the bounds checks and per-group calls of group_sums.
+    ///
+    /// # Safety
+    /// AVX2 is available and `x.len() >= n_cols`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn whole_groups_avx2(
+        &self,
+        x: &[f64],
+        mut store: impl FnMut(usize, std::arch::x86_64::__m256d),
+    ) {
+        use std::arch::x86_64::{
+            __m128i, _mm256_add_pd, _mm256_i32gather_pd, _mm256_loadu_pd, _mm256_mul_pd,
+            _mm256_setzero_pd, _mm_loadu_si128,
+        };
+        let (values, cols) = (self.values.as_ptr(), self.cols.as_ptr());
+        let (ends, x) = (&self.group_start[1..], x.as_ptr());
+        let mut k = 0;
+        for (g, &end) in ends[..self.n_rows / 4].iter().enumerate() {
+            let mut acc = _mm256_setzero_pd();
+            // SAFETY: the slots k..end of group g lie within values and cols (group_start
+            // ends at values.len() = cols.len()); every stored column is below n_cols.
+            while k < end as usize {
+                let v = _mm256_loadu_pd((*values.add(k)).as_ptr());
+                let idx = _mm_loadu_si128(cols.add(k) as *const __m128i);
+                acc = _mm256_add_pd(acc, _mm256_mul_pd(v, _mm256_i32gather_pd::<8>(x, idx)));
+                k += 1;
+            }
+            store(g, acc);
+        }
     }
 
     // Whole groups take four rows per pass (one vector add and store); only the last group
