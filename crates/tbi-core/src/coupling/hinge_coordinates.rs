@@ -554,7 +554,8 @@ mod tests {
     /// to unit diagonal: condition ~1e3 against ~8 in q), so the old path disagrees with
     /// itself under an equivalent rescaling of its DOFs by up to 4e-9 on these peaks (HSLM-A1,
     /// measured), more than it disagrees with the run in q; the run in q rescaled the same way
-    /// moves ~10× less. Trains without hinges take the identical path (T = I, no transform).
+    /// moves 4–8× less (HSLM-A1, A10; asserted: at most half, where the seed path's spread is
+    /// above 1e-9). Trains without hinges take the identical path (T = I, no transform).
     #[test]
     fn a_passage_in_hinge_coordinates_equals_the_seed_coordinate_passage() {
         let (bridge, outputs) = span();
@@ -625,9 +626,14 @@ mod tests {
                     d_diff <= 1e-9_f64.max(2.0 * d_seed),
                     "{name}: deck peaks {d_diff:.2e}"
                 );
+                // Where the seed path's own spread is above the round-off level of these peaks
+                // (1e-9, as above), the run in q must spread at most half as much; elsewhere
+                // both are round-off (RENFE-S100: 2–3e-10 in either coordinates, and which of
+                // the two is larger changes with the last bits of the step).
+                let bound = if d_seed > 1e-9 { 0.5 * d_seed } else { 1e-9 };
                 assert!(
-                    d_q <= d_seed.max(1e-10),
-                    "{name}: q spread {d_q:.1e} > seed {d_seed:.1e}"
+                    d_q <= bound,
+                    "{name}: q spread {d_q:.1e} > {bound:.1e} (seed {d_seed:.1e})"
                 );
                 assert!(
                     b < 1e-6 && x < 1e-6,

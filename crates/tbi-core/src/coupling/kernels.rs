@@ -162,25 +162,57 @@ fn check_gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &[f64], 
 /// scratch. `false` if Z is not positive definite.
 #[inline(always)]
 pub fn cholesky(z: &mut [f64], p: usize, ps: usize, inv_diag: &mut [f64], col: &mut [f64]) -> bool {
+    factor_rows(z, p, p, ps, inv_diag, col)
+}
+
+/// [`cholesky`] of the first p rows, with row p of `z` holding a right-hand side bᵀ (p
+/// values, the rest of the row finite): row p takes part in the elimination as one more row
+/// below the pivots, so on return it holds y = L⁻¹ b (the forward substitution, its sums
+/// in the order of the elimination: y_j = (b_j − y₀ L_j0 − y₁ L_j1 − …) / L_jj); its entries
+/// from p on are scratch. `ps` ≥ [`padded_stride`]`(p + 1)`, `z` (p + 1) · ps values, `col`
+/// ≥ 2 (p + 4). Then [`cholesky_backward`] gives (L Lᵀ)⁻¹ b.
+#[inline(always)]
+pub fn cholesky_with_rhs(
+    z: &mut [f64],
+    p: usize,
+    ps: usize,
+    inv_diag: &mut [f64],
+    col: &mut [f64],
+) -> bool {
+    factor_rows(z, p, p + 1, ps, inv_diag, col)
+}
+
+/// The first `pivots` pivots of the `rows` ≥ pivots rows of z (see [`cholesky_with_rhs`]).
+#[inline(always)]
+fn factor_rows(
+    z: &mut [f64],
+    pivots: usize,
+    rows: usize,
+    ps: usize,
+    inv_diag: &mut [f64],
+    col: &mut [f64],
+) -> bool {
     assert!(
-        ps >= padded_stride(p)
-            && z.len() >= p * ps
-            && col.len() >= 2 * (p + 3)
-            && inv_diag.len() >= p,
+        rows >= pivots
+            && ps >= padded_stride(rows)
+            && z.len() >= rows * ps
+            && col.len() >= 2 * (rows + 3)
+            && inv_diag.len() >= pivots,
         "cholesky: buffers too short"
     );
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above); sizes checked above.
-        return unsafe { avx2::cholesky(z, p, ps, inv_diag, col) };
+        return unsafe { avx2::cholesky(z, pivots, rows, ps, inv_diag, col) };
     }
-    cholesky_generic(z, p, ps, inv_diag, col)
+    cholesky_generic(z, pivots, rows, ps, inv_diag, col)
 }
 
 #[inline(always)]
 fn cholesky_generic(
     z: &mut [f64],
     p: usize,
+    rows: usize,
     ps: usize,
     inv_diag: &mut [f64],
     col: &mut [f64],
@@ -194,13 +226,13 @@ fn cholesky_generic(
         let inv = 1.0 / root;
         z[k * ps + k] = root;
         inv_diag[k] = inv;
-        for i in k + 1..p {
+        for i in k + 1..rows {
             let v = z[i * ps + k] * inv;
             z[i * ps + k] = v;
             col[i] = v;
         }
         // Z_ij −= L_ik L_jk for k < j ≤ i (and up to three padding entries after j = i).
-        for i in k + 1..p {
+        for i in k + 1..rows {
             let lik = col[i];
             let len = (i - k + 3) & !3;
             let row = &mut z[i * ps + k + 1..i * ps + k + 1 + len];
@@ -227,6 +259,14 @@ pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, ps: usize, x: &mut 
         let (head, rest) = x.split_at_mut(i);
         rest[0] = (rest[0] - dot(row(i), head)) * inv;
     }
+    cholesky_backward(l, inv_diag, p, ps, x);
+}
+
+/// `x = L⁻ᵀ x` with the factor of [`cholesky`] (the second half of [`cholesky_solve`]).
+#[inline(always)]
+pub fn cholesky_backward(l: &[f64], inv_diag: &[f64], p: usize, ps: usize, x: &mut [f64]) {
+    let (x, inv_diag) = (&mut x[..p], &inv_diag[..p]);
+    let row = |i: usize| &l[i * ps..i * ps + i];
     // Lᵀ x = y from the last row: once x_i is known, take its column of Lᵀ (row i of L)
     // out of the rows above.
     for i in (0..p).rev() {
@@ -300,15 +340,16 @@ mod avx2 {
     pub(super) unsafe fn cholesky(
         z: &mut [f64],
         p: usize,
+        rows: usize,
         ps: usize,
         inv_diag: &mut [f64],
         col: &mut [f64],
     ) -> bool {
         let (z, inv_diag) = (z.as_mut_ptr(), inv_diag.as_mut_ptr());
-        // Columns k and k + 1 of L, each over p + 3 values (the padding reads stay finite).
-        let (col_a, col_b) = (col.as_mut_ptr(), col.as_mut_ptr().add(p + 3));
-        // SAFETY (all accesses): rows < p and columns ≤ i + 3 < ps of z (p · ps values);
-        // col_a and col_b up to index p + 2 (col has ≥ 2 (p + 3) values).
+        // Columns k and k + 1 of L, each over rows + 3 values (the padding reads stay finite).
+        let (col_a, col_b) = (col.as_mut_ptr(), col.as_mut_ptr().add(rows + 3));
+        // SAFETY (all accesses): rows i < rows and columns ≤ i + 3 < ps of z (rows · ps
+        // values); col_a and col_b up to index rows + 2 (col has ≥ 2 (rows + 3) values).
         let pivot = |k: usize, col: *mut f64| -> bool {
             let d = *z.add(k * ps + k);
             if !(d > 0.0 && d < f64::INFINITY) {
@@ -318,7 +359,7 @@ mod avx2 {
             let inv = 1.0 / root;
             *z.add(k * ps + k) = root;
             *inv_diag.add(k) = inv;
-            for i in k + 1..p {
+            for i in k + 1..rows {
                 let v = *z.add(i * ps + k) * inv;
                 *z.add(i * ps + k) = v;
                 *col.add(i) = v;
@@ -335,7 +376,7 @@ mod avx2 {
             }
             // Pivot k's update of column k + 1 (the diagonal entry included).
             let l_k1 = *col_a.add(k + 1);
-            for i in k + 1..p {
+            for i in k + 1..rows {
                 let e = z.add(i * ps + k + 1);
                 *e -= *col_a.add(i) * l_k1;
             }
@@ -344,7 +385,7 @@ mod avx2 {
             }
             // Both updates of columns k + 2 … i of the rows below.
             let (ca, cb) = (col_a.add(k + 2), col_b.add(k + 2));
-            for i in k + 2..p {
+            for i in k + 2..rows {
                 let lia = _mm256_broadcast_sd(&*col_a.add(i));
                 let lib = _mm256_broadcast_sd(&*col_b.add(i));
                 let row = z.add(i * ps + k + 2);
@@ -596,7 +637,7 @@ mod tests {
                 let (mut i1, mut i2) = (vec![0.0; p], vec![0.0; p]);
                 let (mut c1, mut c2) = (vec![0.0; 2 * (p + 3)], vec![0.0; 2 * (p + 3)]);
                 assert!(cholesky(&mut z2, p, ps, &mut i1, &mut c1), "n={n} p={p}");
-                assert!(cholesky_generic(&mut z3, p, ps, &mut i2, &mut c2));
+                assert!(cholesky_generic(&mut z3, p, p, ps, &mut i2, &mut c2));
                 // The factor (the lower triangle) and 1/L_kk; the padding after each diagonal
                 // is scratch of either kernel.
                 let lower = |z: &[f64]| -> Vec<f64> {
@@ -605,6 +646,76 @@ mod tests {
                         .collect()
                 };
                 assert_eq!((lower(&z2), i1), (lower(&z3), i2), "cholesky n={n} p={p}");
+            }
+        }
+    }
+
+    /// `cholesky_with_rhs`: the factor is `cholesky`'s, row p holds y = L⁻¹ b summed in the
+    /// order of the elimination, and `cholesky_backward` then gives Z⁻¹ b (to 1e-12
+    /// relative); the dispatched and portable kernels agree bit for bit.
+    #[test]
+    fn a_right_hand_side_row_is_forward_solved_with_the_factor() {
+        let n = 7;
+        for p in 1..=13 {
+            let a: Vec<f64> = (0..n * p)
+                .map(|i| ((i * 37 % 101) as f64 - 50.0) / 7.0)
+                .collect();
+            let qs = padded_stride(p + 1);
+            // A dominant diagonal (and finite padding) added to a aᵀ.
+            let add: Vec<f64> = (0..(p + 1) * qs)
+                .map(|i| {
+                    if i % qs == i / qs {
+                        50.0 * (1.0 + (i / qs) as f64)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let mut z = vec![0.0; (p + 1) * qs];
+            gram_generic(&a, &a, n, p, &add, &mut z, qs);
+            let b: Vec<f64> = (0..p).map(|i| (0.9 * i as f64).cos()).collect();
+            z[p * qs..p * qs + p].copy_from_slice(&b);
+            let original = z.clone();
+            let (mut inv, mut col) = (vec![0.0; p], vec![0.0; 2 * (p + 4)]);
+            assert!(cholesky_with_rhs(&mut z, p, qs, &mut inv, &mut col));
+            let mut portable = original.clone();
+            let (mut inv_p, mut col_p) = (vec![0.0; p], vec![0.0; 2 * (p + 4)]);
+            assert!(cholesky_generic(
+                &mut portable,
+                p,
+                p + 1,
+                qs,
+                &mut inv_p,
+                &mut col_p
+            ));
+            let kept = |z: &[f64]| -> Vec<f64> {
+                let factor = (0..p).flat_map(|r| z[r * qs..=r * qs + r].to_vec());
+                factor.chain(z[p * qs..p * qs + p].to_vec()).collect()
+            };
+            assert_eq!((kept(&z), &inv), (kept(&portable), &inv_p), "p={p}");
+            let mut alone = original.clone();
+            let (mut inv_a, mut col_a) = (vec![0.0; p], vec![0.0; 2 * (p + 3)]);
+            assert!(cholesky(&mut alone, p, qs, &mut inv_a, &mut col_a));
+            assert_eq!(kept(&z)[..p * (p + 1) / 2], kept(&alone)[..p * (p + 1) / 2]);
+            assert_eq!(inv, inv_a);
+            let mut y = b.clone();
+            for j in 0..p {
+                let mut v = y[j];
+                for k in 0..j {
+                    v -= y[k] * alone[j * qs + k];
+                }
+                y[j] = v * inv_a[j];
+            }
+            assert_eq!(&z[p * qs..p * qs + p], &y[..], "p={p}");
+            cholesky_backward(&alone, &inv_a, p, qs, &mut y);
+            let zfull = |r: usize, s: usize| original[r.max(s) * qs + r.min(s)];
+            for r in 0..p {
+                let zy: f64 = (0..p).map(|s| zfull(r, s) * y[s]).sum();
+                assert!(
+                    (zy - b[r]).abs() < 1e-12 * (1.0 + b[r].abs()),
+                    "p={p}: {zy} vs {}",
+                    b[r]
+                );
             }
         }
     }

@@ -171,11 +171,11 @@ pub struct VbiStepper<'a> {
     active: (usize, usize),
     dofs: Vec<usize>,
     e_inv: DMatrix<f64>,
-    /// The lower triangle of E_aa⁻¹ laid out as Z (row stride `kernels::padded_stride(p)`,
+    /// The lower triangle of E_aa⁻¹ laid out as Z (row stride `kernels::padded_stride(p + 1)`,
     /// zeros after the diagonal), the addend of the Gram kernel.
     e_inv_rows: Vec<f64>,
-    /// The Woodbury matrix Z (lower triangle, row stride `kernels::padded_stride(p)`), then
-    /// its Cholesky factor, and 1/L_kk.
+    /// The Woodbury matrix Z (lower triangle, row stride `kernels::padded_stride(p + 1)`) and
+    /// Φ_a g as row p, then its Cholesky factor and L⁻¹ Φ_a g; and 1/L_kk.
     z_buf: Vec<f64>,
     inv_diag: Vec<f64>,
     /// [Φ_a ξ; Φ_a ξ̇; Φ_a ξ̈] (3 p) at the current step, for the wheel forces.
@@ -265,8 +265,8 @@ impl<'a> VbiStepper<'a> {
             active: (0, 0),
             dofs: Vec::with_capacity(n_w),
             e_inv: DMatrix::zeros(0, 0),
-            e_inv_rows: zeros(n_w * kernels::padded_stride(n_w)),
-            z_buf: zeros(n_w * kernels::padded_stride(n_w)),
+            e_inv_rows: zeros(n_w * kernels::padded_stride(n_w + 1)),
+            z_buf: zeros((n_w + 1) * kernels::padded_stride(n_w + 1)),
             inv_diag: zeros(n_w),
             phi_state: zeros(6 * n_w),
             force_terms: Vec::new(),
@@ -290,8 +290,8 @@ impl<'a> VbiStepper<'a> {
             b: zeros(n_w),
             r_b: zeros(n_m),
             lambda: zeros(n_w),
-            // p entries, then scratch of the Cholesky kernel (2 (p + 3) values, kept finite).
-            s: zeros(2 * (n_w + 3)),
+            // p entries, then scratch of the Cholesky kernel (2 (p + 4) values, kept finite).
+            s: zeros(2 * (n_w + 4)),
             history_terms: Vec::new(),
             history_span: vec![0],
             dot_terms: Vec::new(),
@@ -464,7 +464,7 @@ impl<'a> VbiStepper<'a> {
         );
         self.e_inv = self.ops.e_inverse(&self.dofs)?;
         let (n_w, p) = (self.ops.n_w, self.dofs.len());
-        let ps = kernels::padded_stride(p);
+        let ps = kernels::padded_stride(p + 1);
         for (r, row) in self.e_inv_rows[..p * ps].chunks_exact_mut(ps).enumerate() {
             for (s, e) in row.iter_mut().enumerate() {
                 *e = if s <= r { self.e_inv[(r, s)] } else { 0.0 };
@@ -634,8 +634,9 @@ impl<'a> VbiStepper<'a> {
         }
 
         if p > 0 {
-            // Z = E_aa⁻¹ + Φ_a D_b⁻¹ Φ_aᵀ, λ = Z⁻¹ Φ_a g.
-            let ps = kernels::padded_stride(p);
+            // Z = E_aa⁻¹ + Φ_a D_b⁻¹ Φ_aᵀ, λ = Z⁻¹ Φ_a g (Φ_a g as row p of Z, forward-solved
+            // by the factorisation).
+            let ps = kernels::padded_stride(p + 1);
             kernels::gram(
                 &self.phi,
                 &self.phi_scaled,
@@ -645,15 +646,19 @@ impl<'a> VbiStepper<'a> {
                 &mut self.z_buf,
                 ps,
             );
-            kernels::project(&self.phi, n_m, p, &self.xi_new, &mut self.lambda);
-            if !kernels::cholesky(&mut self.z_buf, p, ps, &mut self.inv_diag, &mut self.s) {
+            let rhs = &mut self.z_buf[p * ps..(p + 1) * ps];
+            kernels::project(&self.phi, n_m, p, &self.xi_new, rhs);
+            rhs[p..].fill(0.0);
+            if !kernels::cholesky_with_rhs(&mut self.z_buf, p, ps, &mut self.inv_diag, &mut self.s)
+            {
                 return Err(Error::invalid(
                     format!("coupled system at step {n1}"),
                     "E_aa⁻¹ + Φ D_b⁻¹ Φᵀ",
                     "not positive definite",
                 ));
             }
-            kernels::cholesky_solve(&self.z_buf, &self.inv_diag, p, ps, &mut self.lambda);
+            self.lambda[..p].copy_from_slice(&self.z_buf[p * ps..p * ps + p]);
+            kernels::cholesky_backward(&self.z_buf, &self.inv_diag, p, ps, &mut self.lambda);
             kernels::combine(
                 &self.phi_scaled,
                 n_m,
