@@ -709,12 +709,11 @@ mod tests {
             assert_eq!(&z[p * qs..p * qs + p], &y[..], "p={p}");
             cholesky_backward(&alone, &inv_a, p, qs, &mut y);
             let zfull = |r: usize, s: usize| original[r.max(s) * qs + r.min(s)];
-            for r in 0..p {
+            for (r, &br) in b.iter().enumerate() {
                 let zy: f64 = (0..p).map(|s| zfull(r, s) * y[s]).sum();
                 assert!(
-                    (zy - b[r]).abs() < 1e-12 * (1.0 + b[r].abs()),
-                    "p={p}: {zy} vs {}",
-                    b[r]
+                    (zy - br).abs() < 1e-12 * (1.0 + br.abs()),
+                    "p={p}: {zy} vs {br}"
                 );
             }
         }

@@ -272,6 +272,7 @@ impl<'a> LaneStepper<'a> {
     pub fn vehicle_acceleration(&mut self) -> &[Lanes] {
         let n_v = self.ops.n_v;
         self.ops
+            .vehicle
             .coords
             .to_seed_lanes(&self.veh[2 * n_v..], &mut self.seed_acceleration);
         &self.seed_acceleration
@@ -467,35 +468,47 @@ impl<'a> LaneStepper<'a> {
         }
 
         // R_v (Eq. 11 plus the history terms, C_vw φw over all x_w) and z = S_vv⁻¹ R_v.
-        for (r, g) in self.r_v.iter_mut().zip(&ops.gravity_v) {
+        for (r, g) in self.r_v.iter_mut().zip(&ops.vehicle.gravity_v) {
             *r = lk::splat(*g);
         }
         let irregular = self.lanes.iter().any(|l| l.irregular);
         if irregular {
-            ops.wheelsets_on_vehicle.mul_add_transposed_lanes(
+            ops.vehicle.wheelsets_on_vehicle.mul_add_transposed_lanes(
                 -1.0,
                 &self.eta[..2 * n_w],
                 &mut self.r_v,
             );
         }
-        ops.history_v.mul_add_lanes(1.0, &self.uw_v, &mut self.r_v);
+        ops.vehicle
+            .history_v
+            .mul_add_lanes(1.0, &self.uw_v, &mut self.r_v);
         for &d in &self.union_dofs {
-            ops.damping_vw_t
-                .scatter_row_lanes(d, 1.0, self.scatter[n_w + d], &mut self.r_v);
+            ops.vehicle.damping_vw_t.scatter_row_lanes(
+                d,
+                1.0,
+                self.scatter[n_w + d],
+                &mut self.r_v,
+            );
         }
-        ops.s_vv.solve_lanes(&self.r_v, &mut self.z, &mut self.work);
+        ops.vehicle
+            .s_vv
+            .solve_lanes(&self.r_v, &mut self.z, &mut self.work);
 
         // b = P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ z on the rows of any lane, then each
         // lane's own rows.
         let w_v = &self.uw_v[n_v..];
         for &d in &self.union_dofs {
-            let mut b = lk::splat(ops.gravity_w[d]);
+            let mut b = lk::splat(ops.vehicle.gravity_w[d]);
             if irregular {
-                b = lk::sadd(b, -1.0, ops.wheelset.row_dot_lanes(d, &self.eta));
+                b = lk::sadd(b, -1.0, ops.vehicle.wheelset.row_dot_lanes(d, &self.eta));
             }
-            b = lk::sadd(b, 1.0, ops.history_w.row_dot_lanes(d, &self.scatter));
-            b = lk::sadd(b, 1.0, ops.damping_vw_t.row_dot_lanes(d, w_v));
-            b = lk::sadd(b, -1.0, ops.coupling_t.row_dot_lanes(d, &self.z));
+            b = lk::sadd(
+                b,
+                1.0,
+                ops.vehicle.history_w.row_dot_lanes(d, &self.scatter),
+            );
+            b = lk::sadd(b, 1.0, ops.vehicle.damping_vw_t.row_dot_lanes(d, w_v));
+            b = lk::sadd(b, -1.0, ops.vehicle.coupling_t.row_dot_lanes(d, &self.z));
             self.b_full[d] = b;
         }
         self.b[..p].fill(ZERO);
@@ -570,10 +583,12 @@ impl<'a> LaneStepper<'a> {
         }
         // r_v still holds R_v (the first solve only read it).
         for &d in &self.union_dofs {
-            ops.coupling_t
+            ops.vehicle
+                .coupling_t
                 .scatter_row_lanes(d, -1.0, self.scatter[d], &mut self.r_v);
         }
-        ops.s_vv
+        ops.vehicle
+            .s_vv
             .solve_lanes(&self.r_v, &mut self.xv_new, &mut self.work);
         for (l, lane) in self.lanes.iter().enumerate() {
             for &d in &lane.dofs {
@@ -650,13 +665,15 @@ impl<'a> LaneStepper<'a> {
         // As VbiStepper::wheel_forces: the vehicle and T η parts over every wheelset, then the
         // Φ_a parts column by column of the rows that are contact rows of some lane (each
         // lane's values scattered over x_w, zero where the row is not its own).
-        ops.vehicle_on_wheelsets.mul_offset_lanes(
+        ops.vehicle.vehicle_on_wheelsets.mul_offset_lanes(
             &self.veh[..2 * n_v],
-            &ops.neg_gravity_w,
+            &ops.vehicle.neg_gravity_w,
             &mut self.force,
         );
         if self.lanes.iter().any(|l| l.irregular) {
-            ops.wheelset.mul_add_lanes(1.0, &self.eta, &mut self.force);
+            ops.vehicle
+                .wheelset
+                .mul_add_lanes(1.0, &self.eta, &mut self.force);
         }
         for (l, lane) in self.lanes.iter().enumerate() {
             for order in 0..3 {
@@ -668,7 +685,8 @@ impl<'a> LaneStepper<'a> {
         for order in 0..3 {
             for &d in &self.union_dofs {
                 let c = order * n_w + d;
-                ops.wheelset_columns
+                ops.vehicle
+                    .wheelset_columns
                     .scatter_row_lanes(c, 1.0, self.xw[c], &mut self.force);
                 self.xw[c] = ZERO;
             }

@@ -7,7 +7,8 @@
 //!   (bridge response at the output points, vehicle DOF histories, car-body accelerations,
 //!   wheel–rail forces, static wheel loads);
 //! - [`stepper`]: [`VbiStepper`], the coupled step itself, usable on its own (e.g. by a sweep
-//!   kernel that keeps only peaks); [`operators`]: the constant blocks it needs;
+//!   kernel that keeps only peaks); [`operators`]: the constant blocks it needs, of which
+//!   the train's ([`vehicle_operators`]) are built once per train and step and shared;
 //! - [`newmark`], [`sparse`], [`sparse_cholesky`]: Newmark constants, compressed train
 //!   matrices and the sparse factor of the vehicle block.
 //!
@@ -49,6 +50,7 @@ pub mod sparse;
 pub mod sparse_cholesky;
 pub mod stepper;
 pub mod vbi_train;
+pub mod vehicle_operators;
 
 pub use frequency_bound::CoupledFrequencyBound;
 pub use newmark::NewmarkConstants;
@@ -56,6 +58,7 @@ pub use operators::CoupledOperators;
 pub use passage::{simulate_vbi, VbiOptions, VbiResponse, VehicleHistory, STANDARD_HALF_GAUGE};
 pub use stepper::{RunGeometry, VbiStepper};
 pub use vbi_train::VbiTrain;
+pub use vehicle_operators::VehicleOperators;
 
 use crate::error::Error;
 use crate::irregularity::IrregularityError;

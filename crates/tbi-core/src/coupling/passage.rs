@@ -1,7 +1,6 @@
 //! One passage of a multibody train over a modal bridge (the VBI model of seed 002).
 
 use super::frequency_bound::CoupledFrequencyBound;
-use super::hinge_coordinates::HingeCoordinates;
 use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
 use super::stepper::{RunGeometry, VbiStepper};
@@ -124,12 +123,21 @@ pub fn simulate_vbi(
     profile: &IrregularityProfile,
     opts: &VbiOptions,
 ) -> Result<VbiResponse> {
-    let coords = HingeCoordinates::new(train.dof_map());
-    simulate_vbi_in(bridge, train, track, speed, outputs, profile, opts, coords)
+    simulate_with(
+        bridge,
+        train,
+        track,
+        speed,
+        outputs,
+        profile,
+        opts,
+        |newmark| CoupledOperators::new(train, bridge, newmark),
+    )
 }
 
 /// [`simulate_vbi`] stepping the vehicle in the coordinates `coords` (the identity gives the
-/// seed's DOFs: the reference of the hinge-coordinate tests).
+/// seed's DOFs: the reference of the hinge-coordinate tests), its blocks built afresh.
+#[cfg(test)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate_vbi_in(
     bridge: &ModalBridge,
@@ -139,10 +147,34 @@ pub(crate) fn simulate_vbi_in(
     outputs: &OutputPoints,
     profile: &IrregularityProfile,
     opts: &VbiOptions,
-    coords: HingeCoordinates,
+    coords: super::hinge_coordinates::HingeCoordinates,
+) -> Result<VbiResponse> {
+    simulate_with(
+        bridge,
+        train,
+        track,
+        speed,
+        outputs,
+        profile,
+        opts,
+        |newmark| CoupledOperators::in_coordinates(train, bridge, newmark, coords),
+    )
+}
+
+/// One passage with the operators `operators(newmark)` for the run's step constants.
+#[allow(clippy::too_many_arguments)]
+fn simulate_with(
+    bridge: &ModalBridge,
+    train: &VbiTrain,
+    track: Track,
+    speed: f64,
+    outputs: &OutputPoints,
+    profile: &IrregularityProfile,
+    opts: &VbiOptions,
+    operators: impl FnOnce(NewmarkConstants) -> Result<CoupledOperators>,
 ) -> Result<VbiResponse> {
     let plan = plan_run(bridge, train, track, speed, outputs, profile, opts)?;
-    let ops = CoupledOperators::in_coordinates(train, bridge, plan.newmark, coords)?;
+    let ops = operators(plan.newmark)?;
     let (geo, n_steps, t_exit, popts) = (plan.geo, plan.n_steps, plan.t_exit, plan.popts);
     let mut stepper = VbiStepper::new(&ops, train, geo, profile)?;
 
@@ -151,7 +183,7 @@ pub(crate) fn simulate_vbi_in(
     let map = train.dof_map();
     // Car-body heights in the stepper's coordinates and order (q̈, not x_v, is at hand every
     // step).
-    let rank = &ops.elimination_rank;
+    let rank = &ops.vehicle.elimination_rank;
     let expressions: Vec<Vec<(usize, f64)>> = bodies
         .iter()
         .map(|&b| {

@@ -133,9 +133,9 @@ fn update(nk: NewmarkConstants, y_new: &[f64], y: &mut [f64], v: &mut [f64], a: 
 /// [K_w C_w M_w] [T η; T η̇; T η̈] on irregular track (`eta`).
 #[inline(always)]
 fn gravity_load(ops: &CoupledOperators, eta: Option<&[f64]>, d: usize) -> f64 {
-    let pb = ops.gravity_w[d];
+    let pb = ops.vehicle.gravity_w[d];
     match eta {
-        Some(eta) => pb - ops.wheelset.row_dot(d, eta),
+        Some(eta) => pb - ops.vehicle.wheelset.row_dot(d, eta),
         None => pb,
     }
 }
@@ -257,7 +257,11 @@ impl<'a> VbiStepper<'a> {
             step: 0,
             veh: zeros(3 * n_v),
             hinge: zeros(3 * n_v),
-            seed: zeros(if ops.coords.is_identity() { 0 } else { 3 * n_v }),
+            seed: zeros(if ops.vehicle.coords.is_identity() {
+                0
+            } else {
+                3 * n_v
+            }),
             xi: zeros(n_m),
             vi: zeros(n_m),
             ai: zeros(n_m),
@@ -315,23 +319,14 @@ impl<'a> VbiStepper<'a> {
         let eta = DVector::from_column_slice(&self.eta[..n_w]);
         let eta_dot = DVector::from_column_slice(&self.eta[n_w..2 * n_w]);
         let rhs = &m.gravity_v - &m.stiffness_vw * &eta;
-        let x0 = m
-            .stiffness_v
-            .clone()
-            .cholesky()
-            .ok_or_else(|| Error::invalid("train", train.name(), "K_v is not positive definite"))?
-            .solve(&rhs);
+        // (K_v and M_v factored once per train and step, with the vehicle blocks.)
+        let x0 = ops.vehicle.stiffness_v_factor.solve(&rhs);
         let f = rhs - &m.damping_vw * &eta_dot - &m.stiffness_v * &x0;
-        let a0 = m
-            .mass_v
-            .clone()
-            .cholesky()
-            .ok_or_else(|| Error::invalid("train", train.name(), "M_v is not positive definite"))?
-            .solve(&f);
-        let rank = &ops.elimination_rank;
+        let a0 = ops.vehicle.mass_v_factor.solve(&f);
+        let rank = &ops.vehicle.elimination_rank;
         for (k, x) in [(0, &x0), (2, &a0)] {
             let q = &mut self.hinge[k * n_v..(k + 1) * n_v];
-            ops.coords.to_hinge(x.as_slice(), q);
+            ops.vehicle.coords.to_hinge(x.as_slice(), q);
             for (i, &qi) in q.iter().enumerate() {
                 self.veh[k * n_v + rank[i] as usize] = qi;
             }
@@ -345,6 +340,7 @@ impl<'a> VbiStepper<'a> {
                 let d = self.dofs[r];
                 let pb = self.wheelset_gravity_load(d)
                     - ops
+                        .vehicle
                         .vehicle_on_wheelsets_eliminated
                         .row_dot(d, &self.veh[..2 * n_v]);
                 let col_r = &self.phi[r * n_m..(r + 1) * n_m];
@@ -352,7 +348,7 @@ impl<'a> VbiStepper<'a> {
                     rhs_b[j] += pb * col_r[j];
                 }
                 for s in 0..p {
-                    let mw = ops.wheelset.entry(d, 2 * n_w + self.dofs[s]);
+                    let mw = ops.vehicle.wheelset.entry(d, 2 * n_w + self.dofs[s]);
                     if mw != 0.0 {
                         let col_s = &self.phi[s * n_m..(s + 1) * n_m];
                         for i in 0..n_m {
@@ -476,7 +472,7 @@ impl<'a> VbiStepper<'a> {
         self.history_span.push(0);
         for &d in &self.dofs {
             // Columns of [M_w C_w]: DOF c of the φu block, or DOF c − n_w of the φw block.
-            for (c, v) in self.ops.history_w.row_entries(d) {
+            for (c, v) in self.ops.vehicle.history_w.row_entries(d) {
                 let (dof, base) = if c < n_w { (c, 0) } else { (c - n_w, p) };
                 if let Some(r) = contact_row(&self.dofs, dof) {
                     self.history_terms.push(((base + r) as u32, v));
@@ -491,14 +487,14 @@ impl<'a> VbiStepper<'a> {
         self.dot_span.clear();
         self.damping_terms.clear();
         self.forward_terms.clear();
-        let rank = &self.ops.elimination_rank;
+        let rank = &self.ops.vehicle.elimination_rank;
         for (r, &d) in self.dofs.iter().enumerate() {
-            for (j, v) in self.ops.damping_vw_t.row_entries(d) {
+            for (j, v) in self.ops.vehicle.damping_vw_t.row_entries(d) {
                 self.dot_terms.push((rank[j], v));
                 self.damping_terms.push((rank[j], r as u32, v));
             }
             let damping_end = self.dot_terms.len() as u32;
-            for (j, v) in self.ops.coupling_forward.row_entries(d) {
+            for (j, v) in self.ops.vehicle.coupling_forward.row_entries(d) {
                 self.dot_terms.push((j as u32, v));
                 self.forward_terms.push((j as u32, r as u32, v));
             }
@@ -508,7 +504,11 @@ impl<'a> VbiStepper<'a> {
         self.force_terms.clear();
         for order in 0..3 {
             for (r, &d) in self.dofs.iter().enumerate() {
-                let column = self.ops.wheelset_columns.row_entries(order * n_w + d);
+                let column = self
+                    .ops
+                    .vehicle
+                    .wheelset_columns
+                    .row_entries(order * n_w + d);
                 let src = (order * p + r) as u32;
                 self.force_terms
                     .extend(column.map(|(j, v)| (j as u32, src, v)));
@@ -568,19 +568,18 @@ impl<'a> VbiStepper<'a> {
         // P R_v (Eq. 11 plus the Newmark history terms, rows in elimination order) and
         // y = L⁻¹ P R_v.
         if self.irregular {
-            self.y_v.copy_from_slice(&ops.gravity_v_eliminated);
-            ops.wheelsets_on_vehicle_eliminated.mul_add_transposed(
-                -1.0,
-                &self.eta[..2 * n_w],
-                &mut self.y_v,
-            );
-            ops.history_v_eliminated
+            self.y_v.copy_from_slice(&ops.vehicle.gravity_v_eliminated);
+            ops.vehicle
+                .wheelsets_on_vehicle_eliminated
+                .mul_add_transposed(-1.0, &self.eta[..2 * n_w], &mut self.y_v);
+            ops.vehicle
+                .history_v_eliminated
                 .mul_add(1.0, &self.uw_v, &mut self.y_v);
         } else {
             // P_v + [M_v C_v][u_v; w_v] in one pass (the same sums as the copy and add).
-            ops.history_v_eliminated.mul_offset(
+            ops.vehicle.history_v_eliminated.mul_offset(
                 &self.uw_v,
-                &ops.gravity_v_eliminated,
+                &ops.vehicle.gravity_v_eliminated,
                 &mut self.y_v,
             );
         }
@@ -591,7 +590,7 @@ impl<'a> VbiStepper<'a> {
             // rows r < p (phi_w has p values).
             unsafe { *y_v.get_unchecked_mut(j as usize) += *phi_w.get_unchecked(r as usize) * v };
         }
-        ops.s_vv.forward_ordered(&mut self.y_v);
+        ops.vehicle.s_vv.forward_ordered(&mut self.y_v);
 
         // Contact-row loads b = [P_b + M_w φu + C_w φw + C_vwᵀ w_v − Aᵀ S_vv⁻¹ R_v]_a.
         // (Each sum as SparseRows::row_dot takes it: from 0, the stored entries in order.)
@@ -689,7 +688,7 @@ impl<'a> VbiStepper<'a> {
             // SAFETY: set_active lists F's columns j < n_v and contact rows r < p.
             unsafe { *y_v.get_unchecked_mut(j as usize) += -*s.get_unchecked(r as usize) * v };
         }
-        ops.s_vv.backward_ordered(&mut self.y_v);
+        ops.vehicle.s_vv.backward_ordered(&mut self.y_v);
 
         {
             let (x, rest) = self.veh.split_at_mut(n_v);
@@ -731,7 +730,7 @@ impl<'a> VbiStepper<'a> {
     pub fn vehicle_state(&mut self) -> (&[f64], &[f64], &[f64]) {
         let n = self.ops.n_v;
         self.fill_hinge();
-        let coords = &self.ops.coords;
+        let coords = &self.ops.vehicle.coords;
         let state = if coords.is_identity() {
             &self.hinge
         } else {
@@ -753,7 +752,7 @@ impl<'a> VbiStepper<'a> {
     fn fill_hinge(&mut self) {
         let n = self.ops.n_v;
         for (q, state) in self.hinge.chunks_exact_mut(n).zip(self.veh.chunks_exact(n)) {
-            for (qi, &k) in q.iter_mut().zip(&self.ops.elimination_rank) {
+            for (qi, &k) in q.iter_mut().zip(&self.ops.vehicle.elimination_rank) {
                 *qi = state[k as usize];
             }
         }
@@ -801,13 +800,15 @@ impl<'a> VbiStepper<'a> {
         let (n_v, n_w) = (ops.n_v, ops.n_w);
         // x_w = Φ_a ξ + T η: the vehicle and T η parts over every wheelset, then the Φ_a parts
         // column by column of the contact rows.
-        ops.vehicle_on_wheelsets_eliminated.mul_offset(
+        ops.vehicle.vehicle_on_wheelsets_eliminated.mul_offset(
             &self.veh[..2 * n_v],
-            &ops.neg_gravity_w,
+            &ops.vehicle.neg_gravity_w,
             &mut self.force,
         );
         if self.irregular {
-            ops.wheelset.mul_add(1.0, &self.eta, &mut self.force);
+            ops.vehicle
+                .wheelset
+                .mul_add(1.0, &self.eta, &mut self.force);
         }
         let (force, phi_state) = (
             &mut self.force[..n_w],

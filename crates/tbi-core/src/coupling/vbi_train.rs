@@ -1,8 +1,13 @@
 //! A multibody train ready for coupling: its matrices (seed 002 Eq. 5), DOF map and static
 //! state on rigid, level rails.
 
+use std::sync::{Arc, Mutex};
+
 use nalgebra::DMatrix;
 
+use super::hinge_coordinates::HingeCoordinates;
+use super::newmark::NewmarkConstants;
+use super::vehicle_operators::VehicleOperators;
 use crate::train::AxleTrain;
 use crate::vehicle::{
     build_dof_map, closed_form_matrices, static_equilibrium_on_rigid_rails, BodyInfo, BodyKind,
@@ -19,13 +24,30 @@ const SYMMETRY_TOLERANCE: f64 = 1e-9;
 /// Built from catalogue parameters ([`VbiTrain::from_params`]) or from any matrices with a
 /// DOF map that says where the wheelsets are ([`VbiTrain::new`], e.g. a single sprung mass
 /// for validation). Immutable and `Send + Sync`: one train serves many runs.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct VbiTrain {
     name: String,
     matrices: VehicleMatrices,
     map: DofMap,
     rest: StaticEquilibrium,
     max_frequency_hz: f64,
+    /// The vehicle blocks built so far, most recent last (at most
+    /// [`VbiTrain::OPERATOR_CACHE`] step constants).
+    operators: Mutex<Vec<Arc<VehicleOperators>>>,
+}
+
+impl Clone for VbiTrain {
+    fn clone(&self) -> Self {
+        VbiTrain {
+            name: self.name.clone(),
+            matrices: self.matrices.clone(),
+            map: self.map.clone(),
+            rest: self.rest.clone(),
+            max_frequency_hz: self.max_frequency_hz,
+            // The blocks are the train's (immutable): a clone may share them.
+            operators: Mutex::new(self.cached_operators().clone()),
+        }
+    }
 }
 
 impl VbiTrain {
@@ -141,6 +163,7 @@ impl VbiTrain {
             map,
             rest,
             max_frequency_hz,
+            operators: Mutex::new(Vec::new()),
         })
     }
 
@@ -251,6 +274,39 @@ impl VbiTrain {
 
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// How many sets of step constants [`VbiTrain::vehicle_operators`] keeps.
+    pub const OPERATOR_CACHE: usize = 4;
+
+    /// The vehicle blocks of the coupled system for the step constants `newmark`, in the
+    /// hinge coordinates of the steppers: built on first use and kept (for the last
+    /// [`VbiTrain::OPERATOR_CACHE`] step constants), so repeated runs of this train — other
+    /// speeds, other bridges, other irregularities — do not assemble them again.
+    ///
+    /// # Errors
+    /// As [`VehicleOperators`]' construction (a matrix that must be positive definite is not).
+    pub fn vehicle_operators(
+        &self,
+        newmark: NewmarkConstants,
+    ) -> crate::Result<Arc<VehicleOperators>> {
+        let mut cache = self.cached_operators();
+        if let Some(ops) = cache.iter().find(|ops| ops.newmark == newmark) {
+            return Ok(ops.clone());
+        }
+        let coords = HingeCoordinates::new(&self.map);
+        let ops = Arc::new(VehicleOperators::new(self, newmark, coords)?);
+        if cache.len() == Self::OPERATOR_CACHE {
+            cache.remove(0);
+        }
+        cache.push(ops.clone());
+        Ok(ops)
+    }
+
+    /// The cache, also after a panic elsewhere poisoned its lock (its entries are complete
+    /// values either way: one is pushed only once built).
+    fn cached_operators(&self) -> std::sync::MutexGuard<'_, Vec<Arc<VehicleOperators>>> {
+        self.operators.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// The blocks of seed 002 Eq. 5.
