@@ -28,6 +28,8 @@
 //! The vehicle state is kept in the operators' hinge coordinates q (x_v = T q, see
 //! [`super::hinge_coordinates`]); [`VbiStepper::vehicle_state`] returns x_v.
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector};
 
 use super::kernels;
@@ -170,7 +172,7 @@ pub struct VbiStepper<'a> {
     // wheelsets on the bridge
     active: (usize, usize),
     dofs: Vec<usize>,
-    e_inv: DMatrix<f64>,
+    e_inv: Arc<DMatrix<f64>>,
     /// The lower triangle of E_aa⁻¹ laid out as Z (row stride `kernels::padded_stride(p + 1)`,
     /// zeros after the diagonal), the addend of the Gram kernel.
     e_inv_rows: Vec<f64>,
@@ -268,7 +270,7 @@ impl<'a> VbiStepper<'a> {
             eta: zeros(3 * n_w),
             active: (0, 0),
             dofs: Vec::with_capacity(n_w),
-            e_inv: DMatrix::zeros(0, 0),
+            e_inv: Arc::new(DMatrix::zeros(0, 0)),
             e_inv_rows: zeros(n_w * kernels::padded_stride(n_w + 1)),
             z_buf: zeros((n_w + 1) * kernels::padded_stride(n_w + 1)),
             inv_diag: zeros(n_w),
@@ -458,7 +460,7 @@ impl<'a> VbiStepper<'a> {
             self.single_rail,
             &mut self.dofs,
         );
-        self.e_inv = self.ops.e_inverse(&self.dofs)?;
+        self.e_inv = self.ops.vehicle.e_inverse_shared(&self.dofs)?;
         let (n_w, p) = (self.ops.n_w, self.dofs.len());
         let ps = kernels::padded_stride(p + 1);
         for (r, row) in self.e_inv_rows[..p * ps].chunks_exact_mut(ps).enumerate() {

@@ -9,6 +9,9 @@
 //! [`VbiTrain::vehicle_operators`] keeps the blocks of the last few step constants and hands
 //! them out shared; a run then adds only its bridge's modal terms.
 
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
 use nalgebra::{Cholesky, DMatrix, Dyn};
 
 use super::hinge_coordinates::HingeCoordinates;
@@ -72,6 +75,9 @@ pub struct VehicleOperators {
     /// initial accelerations of every run (`VbiStepper::new`).
     pub(crate) stiffness_v_factor: Cholesky<f64, Dyn>,
     pub(crate) mass_v_factor: Cholesky<f64, Dyn>,
+    /// E_aa⁻¹ of the sets of contact DOFs met so far (a run meets ~2 per axle, the same
+    /// ones for every run over the same span; at most [`Self::E_INVERSE_CACHE`] kept).
+    e_inverses: Mutex<HashMap<Vec<usize>, Arc<DMatrix<f64>>>>,
 }
 
 impl VehicleOperators {
@@ -183,6 +189,7 @@ impl VehicleOperators {
             s_vv: factor,
             coupling_forward: SparseRows::from_dense(&forward_t),
             e,
+            e_inverses: Mutex::new(HashMap::new()),
         })
     }
 
@@ -208,6 +215,27 @@ impl VehicleOperators {
     /// # Errors
     /// `InvalidParameter` if round-off made the submatrix indefinite (an ill-posed train).
     pub(crate) fn e_inverse(&self, dofs: &[usize]) -> Result<DMatrix<f64>> {
+        self.e_inverse_shared(dofs).map(|e| (*e).clone())
+    }
+
+    /// How many E_aa⁻¹ [`VehicleOperators::e_inverse_shared`] keeps (then it starts over).
+    pub const E_INVERSE_CACHE: usize = 1024;
+
+    /// [`VehicleOperators::e_inverse`], computed once per set of DOFs and shared.
+    pub(crate) fn e_inverse_shared(&self, dofs: &[usize]) -> Result<Arc<DMatrix<f64>>> {
+        let mut cache = self.e_inverses.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(e) = cache.get(dofs) {
+            return Ok(e.clone());
+        }
+        let e = Arc::new(self.compute_e_inverse(dofs)?);
+        if cache.len() == Self::E_INVERSE_CACHE {
+            cache.clear();
+        }
+        cache.insert(dofs.to_vec(), e.clone());
+        Ok(e)
+    }
+
+    fn compute_e_inverse(&self, dofs: &[usize]) -> Result<DMatrix<f64>> {
         let p = dofs.len();
         let sub = DMatrix::from_fn(p, p, |r, s| self.e[(dofs[r], dofs[s])]);
         sub.cholesky().map(|c| c.inverse()).ok_or_else(|| {
@@ -222,8 +250,6 @@ impl VehicleOperators {
 
 #[cfg(test)]
 mod tests {
-    use std::sync::Arc;
-
     use super::super::passage::{simulate_vbi, simulate_vbi_in, VbiOptions};
     use super::*;
     use crate::irregularity::IrregularityProfile;
@@ -240,25 +266,52 @@ mod tests {
         let train = VbiTrain::from_params(&catalogue_train("HSLM-A1").unwrap()).unwrap();
         let step = |h: f64| NewmarkConstants::new(h, 0.5, 0.25).unwrap();
         let first = train.vehicle_operators(step(1e-3)).unwrap();
-        assert!(Arc::ptr_eq(&first, &train.vehicle_operators(step(1e-3)).unwrap()));
-        assert!(!Arc::ptr_eq(&first, &train.vehicle_operators(step(5e-4)).unwrap()));
+        assert!(Arc::ptr_eq(
+            &first,
+            &train.vehicle_operators(step(1e-3)).unwrap()
+        ));
+        assert!(!Arc::ptr_eq(
+            &first,
+            &train.vehicle_operators(step(5e-4)).unwrap()
+        ));
         let copy = train.clone();
-        assert!(Arc::ptr_eq(&first, &copy.vehicle_operators(step(1e-3)).unwrap()));
+        assert!(Arc::ptr_eq(
+            &first,
+            &copy.vehicle_operators(step(1e-3)).unwrap()
+        ));
         for k in 0..VbiTrain::OPERATOR_CACHE {
-            train.vehicle_operators(step(2e-4 + 1e-5 * k as f64)).unwrap();
+            train
+                .vehicle_operators(step(2e-4 + 1e-5 * k as f64))
+                .unwrap();
         }
-        assert!(!Arc::ptr_eq(&first, &train.vehicle_operators(step(1e-3)).unwrap()));
+        assert!(!Arc::ptr_eq(
+            &first,
+            &train.vehicle_operators(step(1e-3)).unwrap()
+        ));
 
         // One mode of a 20 m simply supported beam (unit modal mass).
         let (l, m) = (20.0, 10e3);
         let x: Vec<f64> = (0..=40).map(|i| i as f64 * 0.5).collect();
         let a = 1.0 / (m * l / 2.0_f64).sqrt();
-        let psi: Vec<f64> = x.iter().map(|x| a * (std::f64::consts::PI * x / l).sin()).collect();
+        let psi: Vec<f64> = x
+            .iter()
+            .map(|x| a * (std::f64::consts::PI * x / l).sin())
+            .collect();
         let rail = RailLine::new("rail", x, psi, None, 1).unwrap();
         let bridge = ModalBridge::new(vec![6.0], vec![0.01], vec![rail]).unwrap();
         let outputs = OutputPoints::along_rail(&bridge.rails()[0], &[10.0]).unwrap();
         let (zero, opts) = (IrregularityProfile::zero(), VbiOptions::default());
-        let run = || simulate_vbi(&bridge, &train, Track::new(0, 0), 50.0, &outputs, &zero, &opts);
+        let run = || {
+            simulate_vbi(
+                &bridge,
+                &train,
+                Track::new(0, 0),
+                50.0,
+                &outputs,
+                &zero,
+                &opts,
+            )
+        };
         let (cached, again) = (run().unwrap(), run().unwrap());
         let coords = HingeCoordinates::new(train.dof_map());
         let fresh = simulate_vbi_in(
