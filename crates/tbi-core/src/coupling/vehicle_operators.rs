@@ -288,6 +288,11 @@ mod tests {
             &first,
             &train.vehicle_operators(step(1e-3)).unwrap()
         ));
+        // E_aa⁻¹ once per set of contact DOFs, the same numbers as computed afresh.
+        let dofs = [0, 1, 4, 5];
+        let e = first.e_inverse_shared(&dofs).unwrap();
+        assert!(Arc::ptr_eq(&e, &first.e_inverse_shared(&dofs).unwrap()));
+        assert_eq!(*e, first.compute_e_inverse(&dofs).unwrap());
 
         // One mode of a 20 m simply supported beam (unit modal mass).
         let (l, m) = (20.0, 10e3);
