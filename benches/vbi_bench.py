@@ -5,7 +5,10 @@ deck, 25 modes, the 75 'deck' points), track 1, 300 km/h, dt = 1 ms, 1 s tail; b
 ``tbi.simulate`` (Python boundary included), with the same outputs. Prints the median and
 minimum of ``--repeats`` runs of each, interleaved, and the ratios VBI/TLM: with the vehicle
 DOF histories off (the same bridge outputs plus car-body accelerations and wheel forces) and
-on (all 87 vehicle DOFs × 3 kept as well). Also prints the dt check of the issue: max deck
+on (all 87 vehicle DOFs × 3 kept as well). A train keeps its vehicle blocks once built (per dt),
+so those runs reuse them, as every run of a speed sweep or a diagnosis loop does; the line
+"vbi, new train" times the first run of a fresh train object instead, blocks built in the run
+(the trains are made before the clock starts). Also prints the dt check of the issue: max deck
 acceleration at dt = 1 ms vs 0.5 ms, with all modes and with the EN 1990 cut-off, and a table
 of dt = 1, 0.5, 0.25 ms for β = 1/4, β = 1/12 (Fox–Goodwin) and β = 1/4 with the EN 1990
 low-pass (``--dt-only`` skips the timing).
@@ -51,6 +54,9 @@ def main() -> None:
         "vbi": lambda: tbi.simulate(bridge, train, record_vehicle=False, **common),
         "vbi+vehicle DOFs": lambda: tbi.simulate(bridge, train, record_vehicle=True, **common),
     }
+    if not args.dt_only:
+        fresh = [tbi.trains.hslm_a(10, model="vbi") for _ in range(args.repeats + 1)]
+        runs["vbi, new train"] = lambda: tbi.simulate(bridge, fresh.pop(), record_vehicle=False, **common)
     if not args.dt_only:
         for fn in runs.values():  # warm up: output-point cache, page-ins
             fn()
