@@ -30,6 +30,11 @@ SHIPPED: dict[str, str] = {
 class VbiTrain:
     """A multibody train.
 
+    The first VBI run of a train at a given time step builds the train's blocks of the coupled
+    system (its sparse matrices, the factor of its Newmark matrix, the condensed wheelset
+    matrix); the train keeps them (for its last four steps), so later runs of the same object
+    at that step (other speeds, bridges, damping or irregularities) skip that work.
+
     Attributes
     ----------
     name : str
