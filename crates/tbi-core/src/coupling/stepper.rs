@@ -65,6 +65,30 @@ pub(super) fn wheelsets_on(distances: &[f64], front: f64, (xa, xb): (f64, f64)) 
     (first, last)
 }
 
+/// [`wheelsets_on`] found by moving the bounds of the previous step's `(first, last)`: the
+/// same result (the distances ascend), in a few comparisons when the train has moved a
+/// fraction of an axle spacing.
+#[inline]
+pub(super) fn wheelsets_on_from(
+    distances: &[f64],
+    front: f64,
+    (xa, xb): (f64, f64),
+    (first, last): (usize, usize),
+) -> (usize, usize) {
+    // first = #{d < front − xb}, last = #{d ≤ front − xa}.
+    let count = |mut k: usize, below: &dyn Fn(f64) -> bool| {
+        while k < distances.len() && below(distances[k]) {
+            k += 1;
+        }
+        while k > 0 && !below(distances[k - 1]) {
+            k -= 1;
+        }
+        k
+    };
+    let (lo, hi) = (front - xb, front - xa);
+    (count(first, &|d| d < lo), count(last, &|d| d <= hi))
+}
+
 /// The x_w DOFs of the contact rows of wheelsets `first..last`, in contact order: z and θx of
 /// each, or z only on a track whose two rails are one rail line.
 pub(super) fn contact_dofs(
@@ -391,7 +415,7 @@ impl<'a> VbiStepper<'a> {
     #[inline(always)]
     fn locate(&mut self, n: usize) -> Result<()> {
         let front = self.front_position(n);
-        let (first, last) = wheelsets_on(&self.distances, front, self.geo.extent);
+        let (first, last) = wheelsets_on_from(&self.distances, front, self.geo.extent, self.active);
         if (first, last) != self.active {
             self.set_active(first, last)?;
         }
@@ -834,6 +858,31 @@ impl<'a> VbiStepper<'a> {
         for (o, &[dz, dr]) in out.chunks_exact_mut(2).zip(&self.wheelset_dofs) {
             let (fz, mx) = (force[dz], force[dr]);
             (o[0], o[1]) = (0.5 * fz - mx * lever, 0.5 * fz + mx * lever);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Moving the previous bounds gives the binary search's set for fronts going forward,
+    /// backward and jumping, on the node of a distance and with repeated distances.
+    #[test]
+    fn the_moved_bounds_equal_the_searched_set() {
+        let distances = [0.0, 2.5, 2.5, 17.0, 19.5, 30.0, 30.0];
+        let extent = (-1.0, 20.0);
+        let mut fronts: Vec<f64> = (0..400).map(|i| -5.0 + 0.17 * i as f64).collect();
+        fronts.extend([19.5, 21.0, 40.0, -3.0, 50.0, 12.0, 12.0, f64::NAN, 8.0]);
+        fronts.extend((0..100).map(|i| 60.0 - 0.61 * i as f64));
+        let mut set = (0, 0);
+        for front in fronts {
+            set = wheelsets_on_from(&distances, front, extent, set);
+            assert_eq!(
+                set,
+                wheelsets_on(&distances, front, extent),
+                "front {front}"
+            );
         }
     }
 }
