@@ -1,8 +1,11 @@
 //! One passage of a multibody train over a modal bridge (the VBI model of seed 002).
 
+use nalgebra::DMatrix;
+
 use super::frequency_bound::CoupledFrequencyBound;
 use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
+use super::sparse::SparseRows;
 use super::stepper::{RunGeometry, VbiStepper};
 use super::vbi_train::VbiTrain;
 use crate::error::{Error, Result};
@@ -183,14 +186,15 @@ fn simulate_with(
     let map = train.dof_map();
     // Car-body heights in the stepper's coordinates and order (q̈, not x_v, is at hand every
     // step).
+    // Car-body heights as rows over q̈ in the stepper's order: one sparse product a step.
     let rank = &ops.vehicle.elimination_rank;
-    let expressions: Vec<Vec<(usize, f64)>> = bodies
-        .iter()
-        .map(|&b| {
-            let e = ops.coordinates().bounce_expression(map, b);
-            e.into_iter().map(|(i, c)| (rank[i] as usize, c)).collect()
-        })
-        .collect();
+    let mut heights = DMatrix::zeros(bodies.len(), n_v);
+    for (row, &b) in bodies.iter().enumerate() {
+        for (i, c) in ops.coordinates().bounce_expression(map, b) {
+            heights[(row, rank[i] as usize)] += c;
+        }
+    }
+    let (body_rows, no_offset) = (SparseRows::from_dense(&heights), vec![0.0; bodies.len()]);
     let mut modal = ModalHistory {
         n_steps,
         n_modes: n_m,
@@ -222,11 +226,9 @@ fn simulate_with(
             h.acceleration.extend_from_slice(av);
         }
         let av = stepper.hinge_acceleration();
-        car_body_acceleration.extend(
-            expressions
-                .iter()
-                .map(|e| e.iter().map(|&(i, c)| c * av[i]).sum::<f64>()),
-        );
+        let start = car_body_acceleration.len();
+        car_body_acceleration.resize(start + bodies.len(), 0.0);
+        body_rows.mul_offset(av, &no_offset, &mut car_body_acceleration[start..]);
         stepper.wheel_forces(&mut wheel_forces[n * 2 * n_ws..(n + 1) * 2 * n_ws]);
     }
 
