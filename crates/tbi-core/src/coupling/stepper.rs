@@ -145,13 +145,21 @@ fn history(nk: NewmarkConstants, x: &[f64], v: &[f64], a: &[f64], u: &mut [f64],
     }
 }
 
-/// The state at t_{n+1} from `y_new` and the state at t_n ([`NewmarkConstants::update`]).
+/// The state at t_{n+1} from `y_new` and the state at t_n ([`NewmarkConstants::update`]),
+/// then the `(u, w)` of the new state for the next step ([`history`]): one pass.
 #[inline(always)]
-fn update(nk: NewmarkConstants, y_new: &[f64], y: &mut [f64], v: &mut [f64], a: &mut [f64]) {
+fn update_with_history(
+    nk: NewmarkConstants,
+    y_new: &[f64],
+    [y, v, a]: [&mut [f64]; 3],
+    [u, w]: [&mut [f64]; 2],
+) {
     let state = y.iter_mut().zip(v.iter_mut()).zip(a.iter_mut());
-    for (&yn, ((yi, vi), ai)) in y_new.iter().zip(state) {
+    let terms = u.iter_mut().zip(w.iter_mut());
+    for ((&yn, ((yi, vi), ai)), (ui, wi)) in y_new.iter().zip(state).zip(terms) {
         let (vn, an) = nk.update(yn, *yi, *vi, *ai);
         (*yi, *vi, *ai) = (yn, vn, an);
+        (*ui, *wi) = nk.history(yn, vn, an);
     }
 }
 
@@ -396,7 +404,25 @@ impl<'a> VbiStepper<'a> {
             kernels::project(&self.phi, n_m, p, q, &mut state[k * p..(k + 1) * p]);
         }
         self.check_finite()?;
+        self.fill_history();
         Ok(self)
+    }
+
+    /// The Newmark history terms of the current state: [u_v; w_v] and u_b, w_b.
+    fn fill_history(&mut self) {
+        let (nk, n_v) = (self.ops.newmark, self.ops.n_v);
+        let (x, rest) = self.veh.split_at(n_v);
+        let (v, a) = rest.split_at(n_v);
+        let (u, w) = self.uw_v.split_at_mut(n_v);
+        history(nk, x, v, a, u, w);
+        history(
+            nk,
+            &self.xi,
+            &self.vi,
+            &self.ai,
+            &mut self.u_b,
+            &mut self.w_b,
+        );
     }
 
     /// P_b of Eq. 12 for x_w DOF `d` at the current step.
@@ -574,20 +600,8 @@ impl<'a> VbiStepper<'a> {
         let (n_v, n_w, n_m) = (ops.n_v, ops.n_w, ops.n_m);
         let p = self.dofs.len();
 
-        {
-            let (x, rest) = self.veh.split_at(n_v);
-            let (v, a) = rest.split_at(n_v);
-            let (u, w) = self.uw_v.split_at_mut(n_v);
-            history(nk, x, v, a, u, w);
-        }
-        history(
-            nk,
-            &self.xi,
-            &self.vi,
-            &self.ai,
-            &mut self.u_b,
-            &mut self.w_b,
-        );
+        // (uw_v, u_b, w_b hold the Newmark history terms of the current state: see
+        // `fill_history` and the end of this step.)
         let (phi_u, phi_w) = self.phi_uw[..2 * p].split_at_mut(p);
         kernels::project_pair(&self.phi, n_m, p, [&self.u_b, &self.w_b], [phi_u, phi_w]);
 
@@ -716,12 +730,15 @@ impl<'a> VbiStepper<'a> {
         }
         ops.vehicle.s_vv.backward_ordered(&mut self.y_v);
 
+        // The state at t_{n+1}, and its history terms for the next step.
         {
             let (x, rest) = self.veh.split_at_mut(n_v);
             let (v, a) = rest.split_at_mut(n_v);
-            update(nk, &self.y_v, x, v, a);
+            let (u, w) = self.uw_v.split_at_mut(n_v);
+            update_with_history(nk, &self.y_v, [x, v, a], [u, w]);
         }
-        update(nk, &self.xi_new, &mut self.xi, &mut self.vi, &mut self.ai);
+        let modal = [&mut self.xi[..], &mut self.vi[..], &mut self.ai[..]];
+        update_with_history(nk, &self.xi_new, modal, [&mut self.u_b, &mut self.w_b]);
         self.step = n1;
         self.check_finite()
     }
