@@ -217,7 +217,8 @@ pub struct VbiStepper<'a> {
     /// The wheel-force terms of the wheelsets on the bridge, (x_w DOF, index in phi_state,
     /// entry of [K_w C_w M_w]): the columns of the contact DOFs listed once per set.
     force_terms: Vec<(u32, u32, f64)>,
-    /// Wheelset k has the x_w DOFs (2k, 2k + 1): the wheel forces come pair by pair.
+    /// Wheelset k's forces are at k (bounce) and n_ws + k (roll) of the force vector (in
+    /// the operators' `force_order`).
     paired_dofs: bool,
     /// Φ_a rows as columns (n_m × p, column-major), and the same scaled by D_b⁻¹.
     phi: Vec<f64>,
@@ -308,12 +309,12 @@ impl<'a> VbiStepper<'a> {
             inv_diag: zeros(n_w),
             phi_state: zeros(6 * n_w),
             force_terms: Vec::new(),
-            paired_dofs: map
-                .wheelsets
-                .iter()
-                .enumerate()
-                .all(|(k, w)| [w.bounce_dof, w.roll_dof] == [2 * k, 2 * k + 1])
-                && 2 * map.wheelsets.len() == n_w,
+            paired_dofs: {
+                let (rank, n_ws) = (&ops.vehicle.force_rank, map.wheelsets.len());
+                map.wheelsets.iter().enumerate().all(|(k, w)| {
+                    [rank[w.bounce_dof], rank[w.roll_dof]] == [k as u32, (n_ws + k) as u32]
+                })
+            },
             phi: zeros(n_m * n_w),
             phi_scaled: zeros(n_m * n_w),
             right: RailTable::new(geo.right),
@@ -562,8 +563,9 @@ impl<'a> VbiStepper<'a> {
                     .wheelset_columns
                     .row_entries(order * n_w + d);
                 let src = (order * p + r) as u32;
+                let rank = &self.ops.vehicle.force_rank;
                 self.force_terms
-                    .extend(column.map(|(j, v)| (j as u32, src, v)));
+                    .extend(column.map(|(j, v)| (rank[j], src, v)));
             }
         }
         Ok(())
@@ -843,14 +845,15 @@ impl<'a> VbiStepper<'a> {
         let (n_v, n_w) = (ops.n_v, ops.n_w);
         // x_w = Φ_a ξ + T η: the vehicle and T η parts over every wheelset, then the Φ_a parts
         // column by column of the contact rows.
-        ops.vehicle.vehicle_on_wheelsets_eliminated.mul_offset(
+        // (The force vector in the operators' `force_order`.)
+        ops.vehicle.force_vehicle_rows.mul_offset(
             &self.veh[..2 * n_v],
-            &ops.vehicle.neg_gravity_w,
+            &ops.vehicle.force_neg_gravity,
             &mut self.force,
         );
         if self.irregular {
             ops.vehicle
-                .wheelset
+                .force_wheelset_rows
                 .mul_add(1.0, &self.eta, &mut self.force);
         }
         let (force, phi_state) = (
@@ -867,13 +870,16 @@ impl<'a> VbiStepper<'a> {
         let lever = 0.5 / self.geo.half_gauge;
         let out = &mut out[..2 * self.wheelset_dofs.len()];
         if self.paired_dofs {
-            for (o, f) in out.chunks_exact_mut(2).zip(force.chunks_exact(2)) {
-                (o[0], o[1]) = (0.5 * f[0] - f[1] * lever, 0.5 * f[0] + f[1] * lever);
+            // Bounce of wheelset k at k, its roll at n_ws + k.
+            let (bounce, roll) = force.split_at(out.len() / 2);
+            for (o, (&fz, &mx)) in out.chunks_exact_mut(2).zip(bounce.iter().zip(roll)) {
+                (o[0], o[1]) = (0.5 * fz - mx * lever, 0.5 * fz + mx * lever);
             }
             return;
         }
+        let rank = &ops.vehicle.force_rank;
         for (o, &[dz, dr]) in out.chunks_exact_mut(2).zip(&self.wheelset_dofs) {
-            let (fz, mx) = (force[dz], force[dr]);
+            let (fz, mx) = (force[rank[dz] as usize], force[rank[dr] as usize]);
             (o[0], o[1]) = (0.5 * fz - mx * lever, 0.5 * fz + mx * lever);
         }
     }

@@ -71,6 +71,15 @@ pub struct VehicleOperators {
     pub(crate) coupling_forward: SparseRows,
     /// E = W − Aᵀ S_vv⁻¹ A = W − Fᵀ F (n_w × n_w, symmetric positive definite).
     pub(crate) e: DMatrix<f64>,
+    /// The x_w DOFs in the order of the wheel-force vector: every wheelset's bounce DOF,
+    /// then every roll DOF, then any other (rows of one pattern side by side, so the row
+    /// groups of the products below pad fewer slots): `force_rank[d]` is the position of DOF d.
+    pub(crate) force_rank: Vec<u32>,
+    /// [`Self::vehicle_on_wheelsets_eliminated`], [`Self::wheelset`] and −P_w with their rows
+    /// in that order: the wheel forces of every step.
+    pub(crate) force_vehicle_rows: SparseRows,
+    pub(crate) force_wheelset_rows: SparseRows,
+    pub(crate) force_neg_gravity: Vec<f64>,
     /// Cholesky factors of K_v and M_v in the seed's DOFs: the static equilibrium and the
     /// initial accelerations of every run (`VbiStepper::new`).
     pub(crate) stiffness_v_factor: Cholesky<f64, Dyn>,
@@ -148,6 +157,22 @@ impl VehicleOperators {
             &m.stiffness_vw.transpose(),
             &m.damping_vw.transpose(),
         ]);
+        let map = train.dof_map();
+        let mut force_order: Vec<u32> = Vec::with_capacity(n_w);
+        let mut placed = vec![false; n_w];
+        let bounce = map.wheelsets.iter().map(|w| w.bounce_dof);
+        let roll = map.wheelsets.iter().map(|w| w.roll_dof);
+        for d in bounce.chain(roll).chain(0..n_w) {
+            if !std::mem::replace(&mut placed[d], true) {
+                force_order.push(d as u32);
+            }
+        }
+        let mut force_rank = vec![0u32; n_w];
+        for (k, &d) in force_order.iter().enumerate() {
+            force_rank[d as usize] = k as u32;
+        }
+        let vehicle_on_wheelsets_eliminated = vehicle_on_wheelsets.columns_renamed(&rank_pair);
+        let wheelset = SparseRows::from_dense_blocks(&[&m.stiffness_w, &m.damping_w, &m.mass_w]);
         let seed = train.matrices();
         let dense_factor = |m: &DMatrix<f64>, what: &str| {
             m.clone().cholesky().ok_or_else(|| {
@@ -169,14 +194,21 @@ impl VehicleOperators {
             gravity_v_eliminated: order.iter().map(|&i| m.gravity_v[i as usize]).collect(),
             wheelsets_on_vehicle_eliminated: wheelsets_on_vehicle
                 .columns_renamed(&elimination_rank),
-            vehicle_on_wheelsets_eliminated: vehicle_on_wheelsets.columns_renamed(&rank_pair),
+            force_vehicle_rows: vehicle_on_wheelsets_eliminated.rows_in(&force_order),
+            force_wheelset_rows: wheelset.rows_in(&force_order),
+            force_neg_gravity: force_order
+                .iter()
+                .map(|&d| -m.gravity_w[d as usize])
+                .collect(),
+            force_rank,
+            vehicle_on_wheelsets_eliminated,
             elimination_rank,
             history_v,
             vehicle_on_wheelsets,
             wheelsets_on_vehicle,
             damping_vw_t: SparseRows::from_dense_transposed(&m.damping_vw),
             coupling_t,
-            wheelset: SparseRows::from_dense_blocks(&[&m.stiffness_w, &m.damping_w, &m.mass_w]),
+            wheelset,
             history_w: SparseRows::from_dense_blocks(&[&m.mass_w, &m.damping_w]),
             wheelset_columns: SparseRows::from_dense_transposed(&DMatrix::from_fn(
                 n_w,
