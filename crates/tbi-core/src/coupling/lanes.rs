@@ -22,8 +22,9 @@
 //! a matrix that is not positive definite, an irregularity profile too short) is frozen the same
 //! way and keeps its error. Lanes never mix: a lane's numbers are those of its run alone.
 
-use std::collections::HashMap;
 use std::sync::Arc;
+
+use nalgebra::DMatrix;
 
 use super::lane_kernels::{self as lk, Lanes, LANES, ZERO};
 use super::newmark::NewmarkConstants;
@@ -50,7 +51,8 @@ struct Lane<'a> {
     points: Vec<[Option<RailPoint>; 2]>,
     active: (usize, usize),
     dofs: Vec<usize>,
-    e_inv: Arc<Vec<f64>>,
+    /// E_aa⁻¹ of its contact DOFs (shared with the vehicle blocks, column-major).
+    e_inv: Arc<DMatrix<f64>>,
     frozen: bool,
     error: Option<Error>,
 }
@@ -90,7 +92,6 @@ pub struct LaneStepper<'a> {
     pad_stale: bool,
     zm: Vec<Lanes>,
     inv_diag: Vec<Lanes>,
-    e_cache: HashMap<(usize, usize), Arc<Vec<f64>>>,
     /// [Φ_a ξ; Φ_a ξ̇; Φ_a ξ̈] (3 p), for the wheel forces.
     phi_state: Vec<Lanes>,
     uw_v: Vec<Lanes>,
@@ -164,7 +165,7 @@ impl<'a> LaneStepper<'a> {
                     points: Vec::with_capacity(n_ws),
                     active: (0, 0),
                     dofs: Vec::with_capacity(p_cap),
-                    e_inv: Arc::new(Vec::new()),
+                    e_inv: Arc::new(DMatrix::zeros(0, 0)),
                     frozen: false,
                     error: None,
                 }
@@ -194,7 +195,6 @@ impl<'a> LaneStepper<'a> {
             pad_stale: true,
             zm: Vec::new(),
             inv_diag: zeros(p_cap),
-            e_cache: HashMap::new(),
             phi_state: zeros(3 * p_cap),
             uw_v: zeros(2 * n_v),
             u_b: zeros(n_m),
@@ -300,14 +300,7 @@ impl<'a> LaneStepper<'a> {
                 self.single_rail,
                 &mut lane.dofs,
             );
-            lane.e_inv = match self.e_cache.get(&(first, last)) {
-                Some(e) => e.clone(),
-                None => {
-                    let e = Arc::new(self.ops.e_inverse(&lane.dofs)?.as_slice().to_vec());
-                    self.e_cache.insert((first, last), e.clone());
-                    e
-                }
-            };
+            lane.e_inv = self.ops.vehicle.e_inverse_shared(&lane.dofs)?;
             self.pad_stale = true;
         }
         let inv_lv = 0.5 / lane.geo.half_gauge;

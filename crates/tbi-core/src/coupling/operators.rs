@@ -25,8 +25,6 @@
 
 use std::sync::Arc;
 
-use nalgebra::DMatrix;
-
 use super::hinge_coordinates::HingeCoordinates;
 use super::newmark::NewmarkConstants;
 use super::vbi_train::VbiTrain;
@@ -107,10 +105,5 @@ impl CoupledOperators {
     /// The vehicle coordinates the blocks act on, x_v = T q.
     pub fn coordinates(&self) -> &HingeCoordinates {
         &self.vehicle.coords
-    }
-
-    /// `(E_aa)⁻¹` for the listed x_w DOFs ([`VehicleOperators::e_inverse`]).
-    pub(crate) fn e_inverse(&self, dofs: &[usize]) -> Result<DMatrix<f64>> {
-        self.vehicle.e_inverse(dofs)
     }
 }

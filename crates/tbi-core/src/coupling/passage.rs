@@ -184,9 +184,8 @@ fn simulate_with(
     let (n_v, n_m, n_ws) = (ops.n_v, ops.n_m, train.n_wheelsets());
     let bodies = train.car_bodies();
     let map = train.dof_map();
-    // Car-body heights in the stepper's coordinates and order (q̈, not x_v, is at hand every
-    // step).
-    // Car-body heights as rows over q̈ in the stepper's order: one sparse product a step.
+    // Car-body heights as rows over q̈ in the stepper's coordinates and order (q̈, not x_v,
+    // is at hand every step): one sparse product a step.
     let rank = &ops.vehicle.elimination_rank;
     let mut heights = DMatrix::zeros(bodies.len(), n_v);
     for (row, &b) in bodies.iter().enumerate() {

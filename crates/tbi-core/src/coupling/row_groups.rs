@@ -153,23 +153,10 @@ impl RowGroups {
         x: &[f64],
         mut store: impl FnMut(usize, std::arch::x86_64::__m256d),
     ) {
-        use std::arch::x86_64::{
-            __m128i, _mm256_add_pd, _mm256_i32gather_pd, _mm256_loadu_pd, _mm256_mul_pd,
-            _mm256_setzero_pd, _mm_loadu_si128,
-        };
-        let (values, cols) = (self.values.as_ptr(), self.cols.as_ptr());
-        let (ends, x) = (&self.group_start[1..], x.as_ptr());
-        let mut k = 0;
-        for (g, &end) in ends[..self.n_rows / 4].iter().enumerate() {
-            let mut acc = _mm256_setzero_pd();
-            // SAFETY: the slots k..end of group g lie within values and cols (group_start
-            // ends at values.len() = cols.len()); every stored column is below n_cols.
-            while k < end as usize {
-                let v = _mm256_loadu_pd((*values.add(k)).as_ptr());
-                let idx = _mm_loadu_si128(cols.add(k) as *const __m128i);
-                acc = _mm256_add_pd(acc, _mm256_mul_pd(v, _mm256_i32gather_pd::<8>(x, idx)));
-                k += 1;
-            }
+        let mut start = 0;
+        for (g, &end) in self.group_start[1..=self.n_rows / 4].iter().enumerate() {
+            let acc = self.slot_sums_avx2(x, start..end as usize);
+            start = end as usize;
             store(g, acc);
         }
     }
@@ -232,6 +219,35 @@ impl RowGroups {
         acc
     }
 
+    /// The four sums of the slots `slots` (one group's), by AVX2 gathers: from 0, one
+    /// multiply-add per slot, as [`RowGroups::group_sums`] forms them.
+    ///
+    /// # Safety
+    /// AVX2 is available, `x.len() >= n_cols` and `slots` lies within the stored slots.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn slot_sums_avx2(
+        &self,
+        x: &[f64],
+        slots: std::ops::Range<usize>,
+    ) -> std::arch::x86_64::__m256d {
+        use std::arch::x86_64::{
+            __m128i, _mm256_add_pd, _mm256_i32gather_pd, _mm256_loadu_pd, _mm256_mul_pd,
+            _mm256_setzero_pd, _mm_loadu_si128,
+        };
+        let (values, cols, x) = (self.values.as_ptr(), self.cols.as_ptr(), x.as_ptr());
+        let mut acc = _mm256_setzero_pd();
+        // SAFETY: the slots lie within values and cols (the caller's contract); every stored
+        // column is below n_cols ≤ x.len().
+        for k in slots {
+            let v = _mm256_loadu_pd((*values.add(k)).as_ptr());
+            let idx = _mm_loadu_si128(cols.add(k) as *const __m128i);
+            acc = _mm256_add_pd(acc, _mm256_mul_pd(v, _mm256_i32gather_pd::<8>(x, idx)));
+        }
+        acc
+    }
+
     /// [`RowGroups::group_sums`] by AVX2 gathers (the same operations per row).
     ///
     /// # Safety
@@ -240,19 +256,8 @@ impl RowGroups {
     #[target_feature(enable = "avx2")]
     #[inline]
     unsafe fn group_sums_avx2(&self, x: &[f64], g: usize) -> [f64; 4] {
-        use std::arch::x86_64::{
-            __m128i, _mm256_add_pd, _mm256_i32gather_pd, _mm256_loadu_pd, _mm256_mul_pd,
-            _mm256_setzero_pd, _mm256_storeu_pd, _mm_loadu_si128,
-        };
-        let mut acc = _mm256_setzero_pd();
-        let (values, cols) = (self.values.as_ptr(), self.cols.as_ptr());
-        for k in self.slots(g) {
-            // SAFETY: k < values.len() = cols.len() (group_start ends at values.len()).
-            let v = _mm256_loadu_pd((*values.add(k)).as_ptr());
-            let idx = _mm_loadu_si128(cols.add(k) as *const __m128i);
-            let xv = _mm256_i32gather_pd::<8>(x.as_ptr(), idx);
-            acc = _mm256_add_pd(acc, _mm256_mul_pd(v, xv));
-        }
+        use std::arch::x86_64::_mm256_storeu_pd;
+        let acc = self.slot_sums_avx2(x, self.slots(g));
         let mut out = [0.0; 4];
         _mm256_storeu_pd(out.as_mut_ptr(), acc);
         out

@@ -217,8 +217,8 @@ pub struct VbiStepper<'a> {
     /// The wheel-force terms of the wheelsets on the bridge, (x_w DOF, index in phi_state,
     /// entry of [K_w C_w M_w]): the columns of the contact DOFs listed once per set.
     force_terms: Vec<(u32, u32, f64)>,
-    /// Wheelset k's forces are at k (bounce) and n_ws + k (roll) of the force vector (in
-    /// the operators' `force_order`).
+    /// Wheelset k's forces are at k (bounce) and n_ws + k (roll) of the force vector (whose
+    /// order is the operators' `force_rank`).
     paired_dofs: bool,
     /// Φ_a rows as columns (n_m × p, column-major), and the same scaled by D_b⁻¹.
     phi: Vec<f64>,
@@ -555,6 +555,7 @@ impl<'a> VbiStepper<'a> {
                 .push([damping_end, self.dot_terms.len() as u32]);
         }
         self.force_terms.clear();
+        let rank = &self.ops.vehicle.force_rank;
         for order in 0..3 {
             for (r, &d) in self.dofs.iter().enumerate() {
                 let column = self
@@ -563,7 +564,6 @@ impl<'a> VbiStepper<'a> {
                     .wheelset_columns
                     .row_entries(order * n_w + d);
                 let src = (order * p + r) as u32;
-                let rank = &self.ops.vehicle.force_rank;
                 self.force_terms
                     .extend(column.map(|(j, v)| (rank[j], src, v)));
             }
@@ -845,7 +845,7 @@ impl<'a> VbiStepper<'a> {
         let (n_v, n_w) = (ops.n_v, ops.n_w);
         // x_w = Φ_a ξ + T η: the vehicle and T η parts over every wheelset, then the Φ_a parts
         // column by column of the contact rows.
-        // (The force vector in the operators' `force_order`.)
+        // (The force vector in the order of the operators' `force_rank`.)
         ops.vehicle.force_vehicle_rows.mul_offset(
             &self.veh[..2 * n_v],
             &ops.vehicle.force_neg_gravity,

@@ -242,18 +242,14 @@ impl VehicleOperators {
         &self.coords
     }
 
-    /// `(E_aa)⁻¹` for the listed x_w DOFs (a principal submatrix of an SPD matrix).
-    ///
-    /// # Errors
-    /// `InvalidParameter` if round-off made the submatrix indefinite (an ill-posed train).
-    pub(crate) fn e_inverse(&self, dofs: &[usize]) -> Result<DMatrix<f64>> {
-        self.e_inverse_shared(dofs).map(|e| (*e).clone())
-    }
-
     /// How many E_aa⁻¹ [`VehicleOperators::e_inverse_shared`] keeps (then it starts over).
     pub const E_INVERSE_CACHE: usize = 1024;
 
-    /// [`VehicleOperators::e_inverse`], computed once per set of DOFs and shared.
+    /// `(E_aa)⁻¹` for the listed x_w DOFs (a principal submatrix of an SPD matrix), computed
+    /// once per set of DOFs and shared (by the single-run and the lane steppers).
+    ///
+    /// # Errors
+    /// `InvalidParameter` if round-off made the submatrix indefinite (an ill-posed train).
     pub(crate) fn e_inverse_shared(&self, dofs: &[usize]) -> Result<Arc<DMatrix<f64>>> {
         let mut cache = self.e_inverses.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(e) = cache.get(dofs) {
