@@ -1,6 +1,8 @@
-//! tbi-core: the numerical engine of tbi, a train–bridge interaction tool for railway bridges.
+#![doc = include_str!("../README.md")]
 //!
-//! Pure Rust, no Python. The pieces, in data-flow order:
+//! ## Modules
+//!
+//! The pieces, in data-flow order:
 //! - [`modal`]: mass-normalised bridge modes — the native mode-file reader, rail lines with
 //!   mode shapes interpolated at any position, output points, and the [`modal::ModalBridge`]
 //!   that a simulation integrates (cheap to copy with changed damping or frequencies).
@@ -29,3 +31,15 @@ pub mod train;
 pub mod vehicle;
 
 pub use error::{Error, Result};
+
+// The facade: what an embedding tool needs (see the crate README).
+pub use coupling::{simulate_vbi, VbiOptions, VbiResponse, VbiTrain, VehicleHistory};
+pub use integrate::Method;
+pub use irregularity::{
+    spectral_profile, IrregularityProfile, SpectralProfileOptions, TrackSpectra,
+};
+pub use modal::{ModalBridge, ModeFile, OutputPoints, RailLine};
+pub use passage::{simulate_moving_loads, PassageOptions, Response, Track};
+pub use sweep::{run_batch, MovingLoadSweep, RunKernel, RunRecord, RunSpec, VbiSweep};
+pub use train::AxleTrain;
+pub use vehicle::data_file::catalogue_train;

@@ -3,7 +3,7 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError};
 use pyo3::prelude::*;
 use tbi_core::Error;
 
@@ -54,20 +54,25 @@ pub fn to_py(py: Python<'_>, err: Error) -> PyErr {
                 ),
             ],
         ),
-        Error::InvalidParameter { .. } => PyValueError::new_err(err.to_string()),
         Error::NonFinite { .. } => tbi_error(py, "SimulationError", err.to_string(), vec![]),
         Error::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(err.to_string())
         }
         Error::Io { .. } => PyOSError::new_err(err.to_string()),
+        Error::Vehicle(e) => vehicle_error_in(py, e),
+        // Invalid parameters, irregularities and any later kind of bad input.
+        other => input_error(py, other.to_string()),
     }
 }
 
-/// Converts a vehicle-model error: a data-file error becomes `tbi.errors.TrainFileError`
-/// naming the file and line, anything else a `ValueError` with the core's message.
-pub fn vehicle_error(err: tbi_core::vehicle::VehicleError) -> PyErr {
+/// `tbi.errors.InputError` (a `ValueError`) with the core's message.
+fn input_error(py: Python<'_>, reason: String) -> PyErr {
+    tbi_error(py, "InputError", reason, vec![])
+}
+
+fn vehicle_error_in(py: Python<'_>, err: tbi_core::vehicle::VehicleError) -> PyErr {
     use tbi_core::vehicle::VehicleError;
-    Python::attach(|py| match err {
+    match err {
         VehicleError::DataFile { file, line, reason } => {
             let mut kwargs = vec![("file", file.into_pyobject(py).unwrap().into_any().unbind())];
             if let Some(l) = line {
@@ -75,8 +80,19 @@ pub fn vehicle_error(err: tbi_core::vehicle::VehicleError) -> PyErr {
             }
             tbi_error(py, "TrainFileError", reason, kwargs)
         }
-        other => PyValueError::new_err(other.to_string()),
-    })
+        other => input_error(py, other.to_string()),
+    }
+}
+
+/// Converts a vehicle-model error: a data-file error becomes `tbi.errors.TrainFileError`
+/// naming the file and line, anything else a `tbi.errors.InputError` with the core's message.
+pub fn vehicle_error(err: tbi_core::vehicle::VehicleError) -> PyErr {
+    Python::attach(|py| vehicle_error_in(py, err))
+}
+
+/// Irregularity errors are bad input: `tbi.errors.InputError` with the core's message.
+pub fn irregularity_error(err: tbi_core::irregularity::IrregularityError) -> PyErr {
+    Python::attach(|py| input_error(py, err.to_string()))
 }
 
 /// Runs `work` (holding the GIL) and turns a panic into `tbi.errors.SimulationError`, for

@@ -9,8 +9,8 @@ use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use tbi_core::irregularity::{
-    measured_profile, spectral_profile, IrregularityError, IrregularityProfile, MeasuredSamples,
-    ProfileMetadata, SpectralProfileOptions, TrackSpectra, WavelengthBand,
+    measured_profile, spectral_profile, IrregularityProfile, MeasuredSamples, ProfileMetadata,
+    SpectralProfileOptions, TrackSpectra, WavelengthBand,
 };
 
 /// Spectrum names accepted by `IrregularityProfile.spectral`.
@@ -26,10 +26,7 @@ pub const SPECTRA: [&str; 9] = [
     "aar-6",
 ];
 
-/// Irregularity errors are bad input: `ValueError` with the core's message.
-pub fn irregularity_error(e: IrregularityError) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
+use crate::errors::irregularity_error;
 
 fn spectra(name: &str) -> PyResult<TrackSpectra> {
     let key = name.trim().to_ascii_lowercase();
