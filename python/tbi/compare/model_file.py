@@ -57,7 +57,7 @@ from tbi.compare.model import Model
 from tbi.compare.structure import JointSpring, Structure
 from tbi.errors import InputError
 from tbi.fe import BeamModel, PointMass, Span, Support, Track
-from tbi.measure._toml import TomlFile
+from .._files.toml import TomlFile, dumps
 
 FORMAT = "tbi.model/1"
 #: The beam-model file of tbi.update (docs/updating.md), accepted as a model and in [structure] file.
@@ -83,14 +83,14 @@ def read_model(path: str | Path) -> Model:
     too: its BeamModel with the damping of its ``[modes]`` table.
     """
     f = TomlFile(path)
-    doc = f.doc
-    fmt = f.string(doc, "format")
+    doc = f.data
+    fmt = f.get_string(doc, "format")
     if fmt == BEAM_MODEL_FORMAT:
         return _from_beam_model_file(f)
     f.check_keys(doc, _TOP)
     if fmt != FORMAT:
         raise f.error(f"{fmt!r}: expected {FORMAT!r} (or a {BEAM_MODEL_FORMAT!r} beam-model file)", "format")
-    name = f.string(doc, "name", default=f.path.stem)
+    name = f.get_string(doc, "name", default=f.path.stem)
     has_s, has_m = "structure" in doc, "modes" in doc
     if has_s == has_m:
         raise f.error("give exactly one of [structure] (a beam FE model) or [modes] (a mode file)",
@@ -104,12 +104,12 @@ def read_model(path: str | Path) -> Model:
     values = damping if isinstance(damping, list) else [damping]
     if not values or not all(isinstance(z, (int, float)) and not isinstance(z, bool) and 0 <= z < 1 for z in values):
         raise f.error(f"damping ratio(s) must be numbers in [0, 1), got {damping!r}", "damping", "dynamics")
-    fmax = f.number(dyn, "max_frequency_hz", table="dynamics", default=None, positive=True)
+    fmax = f.get_number(dyn, "max_frequency_hz", table="dynamics", default=None, above=0.0)
 
     sol = f.table(doc, "solver")
     f.check_keys(sol, {"dt", "method"}, table="solver")
-    dt = f.number(sol, "dt", table="solver", default=None, positive=True)
-    method = f.string(sol, "method", table="solver", default="exact", choices=("exact", "newmark"))
+    dt = f.get_number(sol, "dt", table="solver", default=None, above=0.0)
+    method = f.get_string(sol, "method", table="solver", default="exact", choices=("exact", "newmark"))
 
     trains, refs = {}, {}
     for key, value in f.table(doc, "trains").items():
@@ -126,10 +126,10 @@ def read_model(path: str | Path) -> Model:
         raise f.error(str(e)) from None
     model.train_refs = refs
     for i, eff in enumerate(f.tables(doc, "effect")):
-        ename = f.string(eff, "name", table="effect", index=i)
+        ename = f.get_string(eff, "name", table="effect", index=i)
         params = {k: v for k, v in eff.items() if k != "name"}
         for k, v in params.items():
-            f.number(params, k, table="effect", index=i, allow_inf=True)
+            f.get_number(params, k, table="effect", index=i, allow_inf=True)
         try:
             model = model.with_effect(ename, params)
         except (KeyError, ValueError) as e:
@@ -144,7 +144,7 @@ def _track_irregularity(f: TomlFile, t: dict):
     if not t:
         return None
     f.check_keys(t, _TRACK_TABLE, table="track")
-    amplitude = f.number(t, "amplitude", table="track", default=1.0, non_negative=True)
+    amplitude = f.get_number(t, "amplitude", table="track", default=1.0, non_negative=True)
     if ("profile" in t) == ("irregularity" in t):
         raise f.error('give profile = "file.csv" (a measured profile) or irregularity = "<spectrum>", one of them',
                       next(iter(t)), "track")
@@ -152,43 +152,42 @@ def _track_irregularity(f: TomlFile, t: dict):
         for key in ("seed", "band_m", "harmonics", "grid_spacing_m"):
             if key in t:
                 raise f.error("only with irregularity = \"<spectrum>\"", key, "track")
-        path = (f.path.parent / f.string(t, "profile", table="track")).resolve()
+        path = (f.path.parent / f.get_string(t, "profile", table="track")).resolve()
         if not path.is_file():
             raise f.error(f"no such profile file: {path}", "profile", "track")
         return Irregularity(spectrum=None, file=path, amplitude=amplitude)
-    name = f.string(t, "irregularity", table="track").lower()
+    name = f.get_string(t, "irregularity", table="track").lower()
     if name not in SPECTRA:
         raise f.error(f"{name!r} is not one of {', '.join(SPECTRA)}", "irregularity", "track")
-    seed = f.integer(t, "seed", table="track", default=0)
+    seed = f.get_integer(t, "seed", table="track", default=0)
     if seed < 0:
         raise f.error(f"must be >= 0, got {seed}", "seed", "track")
-    band = f.numbers(t, "band_m", table="track", length=(2,), default=[3.0, 25.0])
+    band = f.get_numbers(t, "band_m", table="track", length=(2,), default=[3.0, 25.0])
     if not 0 < band[0] < band[1]:
         raise f.error(f"expected [shortest, longest] wavelength in m, got {band!r}", "band_m", "track")
-    harmonics = f.integer(t, "harmonics", table="track", default=None)
+    harmonics = f.get_integer(t, "harmonics", table="track", default=None)
     if harmonics is not None and harmonics < 1:
         raise f.error(f"must be >= 1, got {harmonics}", "harmonics", "track")
-    spacing = f.number(t, "grid_spacing_m", table="track", default=None, positive=True)
+    spacing = f.get_number(t, "grid_spacing_m", table="track", default=None, above=0.0)
     return Irregularity(name, seed=seed, band_m=(band[0], band[1]), harmonics=harmonics, grid_spacing_m=spacing,
                         amplitude=amplitude)
 
 
-def _track_lines(irr) -> list[str]:
+def _track_table(irr) -> dict | None:
     if irr is None:
-        return []
-    lines = ["", "[track]"]
+        return None
+    t: dict = {}
     if irr.file is not None:
-        lines.append(f"profile = {_v(str(Path(irr.file).resolve()))}")
+        t["profile"] = str(Path(irr.file).resolve())
     else:
-        lines += [f"irregularity = {_v(irr.spectrum.lower())}", f"seed = {int(irr.seed)}",
-                  f"band_m = {_v([float(b) for b in irr.band_m])}"]
+        t.update(irregularity=irr.spectrum.lower(), seed=int(irr.seed), band_m=[float(b) for b in irr.band_m])
         if irr.harmonics is not None:
-            lines.append(f"harmonics = {int(irr.harmonics)}")
+            t["harmonics"] = int(irr.harmonics)
         if irr.grid_spacing_m is not None:
-            lines.append(f"grid_spacing_m = {_v(float(irr.grid_spacing_m))}")
+            t["grid_spacing_m"] = float(irr.grid_spacing_m)
     if irr.amplitude != 1.0:
-        lines.append(f"amplitude = {_v(float(irr.amplitude))}")
-    return lines
+        t["amplitude"] = float(irr.amplitude)
+    return t
 
 
 def _beam_model_file(path: Path):
@@ -201,20 +200,20 @@ def _from_beam_model_file(f: TomlFile) -> Model:
     mf = _beam_model_file(f.path)
     damping = mf.modes.get("damping", 0.01) if isinstance(mf.modes, dict) else 0.01
     return Model(structure=mf.model, damping=damping if damping is not None else 0.01,
-                 name=f.string(f.doc, "name", default=f.path.stem))
+                 name=f.get_string(f.data, "name", default=f.path.stem))
 
 
 def _structure(f: TomlFile, s: dict) -> Structure:
     if "file" in s:
         f.check_keys(s, {"file", "joint_spring"}, table="structure")
-        path = (f.path.parent / f.string(s, "file", table="structure")).resolve()
+        path = (f.path.parent / f.get_string(s, "file", table="structure")).resolve()
         beam = _beam_model_file(path).model
         return Structure(beam, tuple(_joint_springs(f, s)))
     f.check_keys(s, _STRUCTURE, table="structure")
     spans = []
     for i, t in enumerate(f.tables(s, "span")):
         f.check_keys(t, set(_SPAN), table="structure.span", index=i)
-        kw = {k: f.number(t, k, table="structure.span", index=i, **({"default": 0.0} if k.startswith("added") else {}))
+        kw = {k: f.get_number(t, k, table="structure.span", index=i, **({"default": 0.0} if k.startswith("added") else {}))
               for k in _SPAN}
         spans.append(_build(f, Span, kw, "structure.span", i))
     if not spans:
@@ -225,32 +224,32 @@ def _structure(f: TomlFile, s: dict) -> Structure:
         cont = t.get("continuous", True)
         if not isinstance(cont, bool):
             raise f.error(f"must be true or false, got {cont!r}", "continuous", "structure.support", i)
-        kw = {"kz": f.number(t, "kz", table="structure.support", index=i, default=math.inf, positive=True,
+        kw = {"kz": f.get_number(t, "kz", table="structure.support", index=i, default=math.inf, above=0.0,
                              allow_inf=True),
-              "kt": f.number(t, "kt", table="structure.support", index=i, default=math.inf, positive=True,
+              "kt": f.get_number(t, "kt", table="structure.support", index=i, default=math.inf, above=0.0,
                              allow_inf=True),
               "continuous": cont}
         supports.append(_build(f, Support, kw, "structure.support", i))
     tracks = []
     for i, t in enumerate(f.tables(s, "track")):
         f.check_keys(t, set(_TRACK), table="structure.track", index=i)
-        kw = {"eccentricity": f.number(t, "eccentricity", table="structure.track", index=i, default=0.0),
-              "half_gauge": f.number(t, "half_gauge", table="structure.track", index=i, default=0.7175, positive=True)}
+        kw = {"eccentricity": f.get_number(t, "eccentricity", table="structure.track", index=i, default=0.0),
+              "half_gauge": f.get_number(t, "half_gauge", table="structure.track", index=i, default=0.7175, above=0.0)}
         tracks.append(_build(f, Track, kw, "structure.track", i))
     masses = []
     for i, t in enumerate(f.tables(s, "point_mass")):
         f.check_keys(t, set(_POINT_MASS), table="structure.point_mass", index=i)
-        kw = {k: f.number(t, k, table="structure.point_mass", index=i, **({} if k in ("x", "mass") else {"default": 0.0}))
+        kw = {k: f.get_number(t, k, table="structure.point_mass", index=i, **({} if k in ("x", "mass") else {"default": 0.0}))
               for k in _POINT_MASS}
         masses.append(_build(f, PointMass, kw, "structure.point_mass", i))
     kw = {"spans": tuple(spans), "tracks": tuple(tracks) or (Track(),), "point_masses": tuple(masses),
-          "name": f.string(s, "name", table="structure", default="beam model")}
+          "name": f.get_string(s, "name", table="structure", default="beam model")}
     if supports:
         kw["supports"] = tuple(supports)
     if "element_size" in s:
-        kw["element_size"] = f.number(s, "element_size", table="structure", positive=True)
+        kw["element_size"] = f.get_number(s, "element_size", table="structure", above=0.0)
     if "min_elements_per_span" in s:
-        kw["min_elements_per_span"] = f.integer(s, "min_elements_per_span", table="structure")
+        kw["min_elements_per_span"] = f.get_integer(s, "min_elements_per_span", table="structure")
     try:
         beam = BeamModel(**kw)
     except InputError as e:
@@ -262,10 +261,10 @@ def _joint_springs(f: TomlFile, s: dict, beam: BeamModel | None = None) -> list[
     springs = []
     for i, t in enumerate(f.tables(s, "joint_spring")):
         f.check_keys(t, set(_JOINT), table="structure.joint_spring", index=i)
-        springs.append(_build(f, JointSpring, {"support": f.integer(t, "support", table="structure.joint_spring", index=i),
-                                               "k_rot": f.number(t, "k_rot", table="structure.joint_spring", index=i,
+        springs.append(_build(f, JointSpring, {"support": f.get_integer(t, "support", table="structure.joint_spring", index=i),
+                                               "k_rot": f.get_number(t, "k_rot", table="structure.joint_spring", index=i,
                                                                  default=0.0, non_negative=True),
-                                               "k_vert": f.number(t, "k_vert", table="structure.joint_spring", index=i,
+                                               "k_vert": f.get_number(t, "k_vert", table="structure.joint_spring", index=i,
                                                                   default=0.0, non_negative=True)},
                               "structure.joint_spring", i))
     if beam is not None:
@@ -288,8 +287,8 @@ def _build(f: TomlFile, cls, kw: dict, table: str, index: int):
 def _modes(f: TomlFile, m: dict):
     from tbi import io as tbi_io
 
-    path = (f.path.parent / f.string(m, "file", table="modes")).resolve()
-    fmt = f.string(m, "format", table="modes", default="auto")
+    path = (f.path.parent / f.get_string(m, "file", table="modes")).resolve()
+    fmt = f.get_string(m, "format", table="modes", default="auto")
     options = {k: v for k, v in m.items() if k not in ("file", "format")}
     try:
         return tbi_io.read(path, format=fmt, **options)
@@ -315,18 +314,8 @@ def _train(f: TomlFile, key: str, value: str):
 
 
 # ---------------------------------------------------------------------------------------- writing
-def _v(x) -> str:
-    if isinstance(x, bool):
-        return "true" if x else "false"
-    if isinstance(x, int):
-        return str(x)
-    if isinstance(x, float):
-        return "inf" if math.isinf(x) and x > 0 else repr(x)
-    if isinstance(x, str):
-        return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(x, (list, tuple)):
-        return "[" + ", ".join(_v(float(v)) for v in x) + "]"
-    raise TypeError(type(x).__name__)
+def _fields(item, keys) -> dict:
+    return {k: float(getattr(item, k)) for k in keys}
 
 
 def model_text(model: Model, *, modes_file: str | None = None, comment: str = "") -> str:
@@ -334,45 +323,44 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
 
     A mode-file model needs ``modes_file`` (the path to write in ``[modes] file``).
     """
-    lines = [f"# {line}" for line in comment.splitlines()] + [f'format = "{FORMAT}"', f"name = {_v(model.name)}", ""]
+    doc: dict = {"format": FORMAT, "name": model.name}
     if model.is_fe:
         beam = model.structure.beam
-        lines += ["[structure]", f"name = {_v(beam.name)}", f"element_size = {_v(float(beam.element_size))}",
-                  f"min_elements_per_span = {int(beam.min_elements_per_span)}"]
-        for s in beam.spans:
-            lines += ["", "[[structure.span]]"] + [f"{k} = {_v(float(getattr(s, k)))}" for k in _SPAN]
-        for s in beam.supports:
-            lines += ["", "[[structure.support]]", f"kz = {_v(float(s.kz))}", f"kt = {_v(float(s.kt))}",
-                      f"continuous = {_v(bool(s.continuous))}"]
-        for t in beam.tracks:
-            lines += ["", "[[structure.track]]"] + [f"{k} = {_v(float(getattr(t, k)))}" for k in _TRACK]
-        for pm in beam.point_masses:
-            lines += ["", "[[structure.point_mass]]"] + [f"{k} = {_v(float(getattr(pm, k)))}" for k in _POINT_MASS]
-        for js in model.structure.joint_springs:
-            lines += ["", "[[structure.joint_spring]]", f"support = {int(js.support)}",
-                      f"k_rot = {_v(float(js.k_rot))}", f"k_vert = {_v(float(js.k_vert))}"]
+        structure: dict = {"name": beam.name, "element_size": float(beam.element_size),
+                           "min_elements_per_span": int(beam.min_elements_per_span),
+                           "span": [_fields(s, _SPAN) for s in beam.spans],
+                           "support": [{"kz": float(s.kz), "kt": float(s.kt), "continuous": bool(s.continuous)}
+                                       for s in beam.supports],
+                           "track": [_fields(t, _TRACK) for t in beam.tracks],
+                           "point_mass": [_fields(pm, _POINT_MASS) for pm in beam.point_masses],
+                           "joint_spring": [{"support": int(js.support), "k_rot": float(js.k_rot),
+                                             "k_vert": float(js.k_vert)} for js in model.structure.joint_springs]}
+        doc["structure"] = {k: v for k, v in structure.items() if v != []}
     else:
         if modes_file is None:
             raise ValueError("model_text: a mode-file model needs modes_file=")
-        lines += ["[modes]", f"file = {_v(modes_file)}"]
+        doc["modes"] = {"file": modes_file}
     z = model.damping
-    lines += ["", "[dynamics]", f"damping = {_v(list(z) if hasattr(z, '__len__') else float(z))}",
-              f"max_frequency_hz = {_v(float(model.max_frequency_hz))}", "", "[solver]", f"method = {_v(model.method)}"]
+    doc["dynamics"] = {"damping": [float(v) for v in z] if hasattr(z, "__len__") else float(z),
+                       "max_frequency_hz": float(model.max_frequency_hz)}
+    doc["solver"] = {"method": model.method}
     if model.dt is not None:
-        lines.append(f"dt = {_v(float(model.dt))}")
+        doc["solver"]["dt"] = float(model.dt)
     if model.trains:
-        lines += ["", "[trains]"]
         refs = getattr(model, "train_refs", {})
+        trains = {}
         for k, t in model.trains.items():
-            ref = refs.get(k, t.name)
             if k not in refs and t.name not in _catalogue_names():
                 raise ValueError(f"model_text: train {k!r} is not a catalogue train and its file is unknown; "
                                  "give it in the model file's [trains] table")
-            lines.append(f"{_v(k)} = {_v(ref)}")
-    lines += _track_lines(getattr(model, "track_irregularity", None))
-    for a in model.effects:
-        lines += ["", "[[effect]]", f"name = {_v(a.name)}"] + [f"{k} = {_v(float(v))}" for k, v in a.params.items()]
-    return "\n".join(lines) + "\n"
+            trains[k] = refs.get(k, t.name)
+        doc["trains"] = trains
+    track = _track_table(getattr(model, "track_irregularity", None))
+    if track is not None:
+        doc["track"] = track
+    if model.effects:
+        doc["effect"] = [{"name": a.name, **{k: float(v) for k, v in a.params.items()}} for a in model.effects]
+    return dumps(doc, comment=comment or None)
 
 
 def write_model(model: Model, path: str | Path, *, overwrite: bool = False, modes_file: str | None = None,

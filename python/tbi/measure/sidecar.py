@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tbi.measure._toml import TomlFile
+from .._files.toml import TomlFile, dumps
 from tbi.measure.csv_data import read_csv_channels, write_csv_channels
 from tbi.measure.passage import Passage, Sensor, TrainInfo
 from tbi.measure.units import DIRECTIONS, QUANTITIES, direction_sign, to_si_factor
@@ -64,14 +64,14 @@ def read_passage(path: str | Path) -> Passage:
     negated). Missing samples stay NaN and are listed in ``passage.gaps``.
     """
     f = TomlFile(path)
-    doc = f.doc
+    doc = f.data
     f.check_keys(doc, _TOP_KEYS)
-    fmt = f.string(doc, "format")
+    fmt = f.get_string(doc, "format")
     if fmt != FORMAT:
         raise f.error(f"{fmt!r}: expected {FORMAT!r}", "format")
-    pid = f.string(doc, "id", default=f.path.stem)
-    fs = f.number(doc, "fs_hz", positive=True)
-    data_name = f.string(doc, "data")
+    pid = f.get_string(doc, "id", default=f.path.stem)
+    fs = f.get_number(doc, "fs_hz", above=0.0)
+    data_name = f.get_string(doc, "data")
     data_path = (f.path.parent / data_name).resolve()
     t0 = doc.get("t0_utc")
     if t0 is not None:
@@ -85,12 +85,12 @@ def read_passage(path: str | Path) -> Passage:
     track = tr.get("track")
     if track is not None and not isinstance(track, (str, int)):
         raise f.error(f"must be a string or an integer, got {track!r}", "track", "train")
-    train = TrainInfo(name=f.string(tr, "name", table="train"),
-                      speed_kmh=f.number(tr, "speed_kmh", table="train", positive=True),
-                      direction=f.string(tr, "direction", table="train", default="+X", choices=("+X", "-X")),
-                      entry_time_s=f.number(tr, "entry_time_s", table="train"),
+    train = TrainInfo(name=f.get_string(tr, "name", table="train"),
+                      speed_kmh=f.get_number(tr, "speed_kmh", table="train", above=0.0),
+                      direction=f.get_string(tr, "direction", table="train", default="+X", choices=("+X", "-X")),
+                      entry_time_s=f.get_number(tr, "entry_time_s", table="train"),
                       track=None if track is None else str(track),
-                      speed_source=f.string(tr, "speed_source", table="train", default=""))
+                      speed_source=f.get_string(tr, "speed_source", table="train", default=""))
 
     extra = f.table(doc, "extra")
     sensors, columns, factors = [], [], []
@@ -122,7 +122,7 @@ def read_passage(path: str | Path) -> Passage:
         train = TrainInfo(train.name, train.speed_kmh, train.direction, train.entry_time_s - t_first,
                           train.track, train.speed_source)
     passage = Passage(id=pid, fs_hz=fs, data=data, sensors=tuple(sensors), train=train, t0_utc=t0,
-                      bridge=f.string(doc, "bridge", default=""), source=f"{f.path} + {data_path.name}",
+                      bridge=f.get_string(doc, "bridge", default=""), source=f"{f.path} + {data_path.name}",
                       extra=dict(extra))
     _check_entry_time(passage, f)
     for j, sensor in enumerate(sensors):
@@ -135,21 +135,21 @@ def read_passage(path: str | Path) -> Passage:
 
 def _sensor(f: TomlFile, s: dict, i: int) -> tuple[Sensor, str, float]:
     f.check_keys(s, _SENSOR_KEYS, table="sensor", index=i)
-    sid = f.string(s, "id", table="sensor", index=i)
-    quantity = f.string(s, "quantity", table="sensor", index=i, choices=tuple(QUANTITIES))
-    unit = f.string(s, "unit", table="sensor", index=i)
+    sid = f.get_string(s, "id", table="sensor", index=i)
+    quantity = f.get_string(s, "quantity", table="sensor", index=i, choices=tuple(QUANTITIES))
+    unit = f.get_string(s, "unit", table="sensor", index=i)
     try:
         factor = to_si_factor(quantity, unit)
     except KeyError as e:
         raise f.error(str(e).strip("'\""), "unit", "sensor", i) from None
-    direction = f.string(s, "direction", table="sensor", index=i, default="+Z").upper()
+    direction = f.get_string(s, "direction", table="sensor", index=i, default="+Z").upper()
     if direction not in DIRECTIONS:
         raise f.error(f"{direction!r} is not one of {', '.join(DIRECTIONS)}", "direction", "sensor", i)
-    pos = f.numbers(s, "position_m", table="sensor", index=i, length=(2, 3))
-    node = f.integer(s, "node", table="sensor", index=i, default=None)
-    column = f.string(s, "column", table="sensor", index=i, default=sid)
+    pos = f.get_numbers(s, "position_m", table="sensor", index=i, length=(2, 3))
+    node = f.get_integer(s, "node", table="sensor", index=i, default=None)
+    column = f.get_string(s, "column", table="sensor", index=i, default=sid)
     sensor = Sensor(id=sid, quantity=quantity, direction=direction, x_m=pos[0], y_m=pos[1], unit=unit, node=node,
-                    description=f.string(s, "description", table="sensor", index=i, default=""))
+                    description=f.get_string(s, "description", table="sensor", index=i, default=""))
     return sensor, column, factor * direction_sign(direction)[1]
 
 
@@ -196,46 +196,34 @@ def write_passage(passage: Passage, directory: str | Path, *, data_format: str =
     return sidecar
 
 
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        return repr(float(v))
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, dt.datetime):
-        return v.isoformat().replace("+00:00", "Z")
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")
-
-
 def sidecar_text(passage: Passage, data_name: str, units: list[str] | None = None) -> str:
     """The TOML sidecar of ``passage`` naming ``data_name`` as its data file."""
     units = units or [s.unit or QUANTITIES[s.quantity][0] for s in passage.sensors]
     tr = passage.train
-    lines = [f'format = "{FORMAT}"', f"id = {_toml_value(passage.id)}"]
+    doc: dict = {"format": FORMAT, "id": passage.id}
     if passage.bridge:
-        lines.append(f"bridge = {_toml_value(passage.bridge)}")
-    lines += [f"data = {_toml_value(data_name)}", f"fs_hz = {_toml_value(passage.fs_hz)}"]
+        doc["bridge"] = passage.bridge
+    doc.update(data=data_name, fs_hz=float(passage.fs_hz))
     if passage.t0_utc is not None:
-        lines.append(f"t0_utc = {_toml_value(passage.t0_utc)}")
-    lines += ["", "[train]", f"name = {_toml_value(tr.name)}", f"speed_kmh = {_toml_value(tr.speed_kmh)}",
-              f"direction = {_toml_value(tr.direction)}", f"entry_time_s = {_toml_value(tr.entry_time_s)}"]
+        doc["t0_utc"] = passage.t0_utc
+    train: dict = {"name": tr.name, "speed_kmh": float(tr.speed_kmh), "direction": tr.direction,
+                   "entry_time_s": float(tr.entry_time_s)}
     if tr.track is not None:
-        lines.append(f"track = {_toml_value(tr.track)}")
+        train["track"] = tr.track
     if tr.speed_source:
-        lines.append(f"speed_source = {_toml_value(tr.speed_source)}")
+        train["speed_source"] = tr.speed_source
+    doc["train"] = train
     if passage.extra:
-        lines += ["", "[extra]"] + [f"{k} = {_toml_value(v)}" for k, v in passage.extra.items()]
+        doc["extra"] = dict(passage.extra)
+    sensors = []
     for s, u in zip(passage.sensors, units):
-        lines += ["", "[[sensor]]", f"id = {_toml_value(s.id)}", f"quantity = {_toml_value(s.quantity)}",
-                  f"unit = {_toml_value(u)}", f"direction = {_toml_value(s.direction)}",
-                  f"position_m = {_toml_value([float(s.x_m), float(s.y_m)])}"]
+        sensor: dict = {"id": s.id, "quantity": s.quantity, "unit": u, "direction": s.direction,
+                        "position_m": [float(s.x_m), float(s.y_m)]}
         if s.node is not None:
-            lines.append(f"node = {int(s.node)}")
+            sensor["node"] = int(s.node)
         if s.description:
-            lines.append(f"description = {_toml_value(s.description)}")
-    return "\n".join(lines) + "\n"
+            sensor["description"] = s.description
+        sensors.append(sensor)
+    if sensors:
+        doc["sensor"] = sensors
+    return dumps(doc)

@@ -15,16 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10 with the tomli backport
-    import tomli as tomllib  # type: ignore[no-redef]
 
+from .._files.toml import TomlFile
 from tbi.errors import TrainFileError
 from tbi.trains.axle_train import AxleTrain
 from tbi.trains.data_files import read_data_file
 from tbi.trains.models import check_model
-from tbi.trains.toml_lines import TomlKeyLines
 
 _DATA_FILE = "hslm_a.toml"
 
@@ -132,11 +128,8 @@ def _number(value: object, *, file: str, line: int | None, field: str, integer: 
 def _load_table() -> tuple[str, HslmLayout, tuple[HslmParameters, ...]]:
     """Read and validate ``data/hslm_a.toml`` once: (source, layout, ten parameter sets)."""
     text, file = read_data_file(_DATA_FILE)
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise TrainFileError(f"not valid TOML ({exc})", file=file) from exc
-    lines = TomlKeyLines(text)
+    parsed = TomlFile.from_text(text, file=file, error_type=TrainFileError)
+    doc, lines = parsed.data, parsed.lines
     try:
         source, layout_doc, trains_doc = doc["source"], doc["layout"], doc["train"]
         axle_line = lines.line("power_car_axles_m", "layout")

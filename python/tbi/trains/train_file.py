@@ -17,22 +17,15 @@ syntax errors) and the field, e.g. ``axle[3].load_kn``.
 
 from __future__ import annotations
 
-import math
 import os
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10 with the tomli backport
-    import tomli as tomllib  # type: ignore[no-redef]
-
+from .._files.toml import TomlFile, dumps
 from tbi.errors import TrainFileError
 from tbi.trains.axle_train import EQUAL_RAIL_SHARE, AxleTrain, find_axle_problem
-from tbi.trains.toml_lines import TomlKeyLines
 
 #: Version of the train-file layout written by :func:`train_to_toml` and accepted on read.
 FORMAT_VERSION = 1
@@ -45,8 +38,6 @@ _TOP_KEYS = ("format_version", "name", "source", "notes", "rail_share", "gravity
              "positions_m", "loads_kn", "axle", "car", "provenance")
 _AXLE_KEYS = ("position_m", "load_kn")
 _CAR_KEYS = ("name", "count", "length_m", "axle_positions_m", "axle_loads_kn", "mass_kg")
-
-_DECODE_LINE_RE = re.compile(r"at line (\d+)")
 
 
 @dataclass(frozen=True)
@@ -61,69 +52,14 @@ class _Origin:
     load_field: str
 
 
-class _Reader:
-    """Validating reader of one parsed train document; every error names file/line/field."""
-
-    def __init__(self, file: str, text: str) -> None:
-        self.file = file
-        self.lines = TomlKeyLines(text)
-
-    def error(self, reason: str, *, key: str | None, field: str | None, table: str = "",
-              index: int | None = None) -> TrainFileError:
-        return TrainFileError(reason, file=self.file, line=self.lines.line(key, table, index),
-                              field=field)
-
-    def check_keys(self, mapping: dict, allowed: tuple[str, ...], *, table: str = "",
-                   index: int | None = None, prefix: str = "") -> None:
-        for key in mapping:
-            if key not in allowed:
-                raise self.error(f"unknown key (allowed: {', '.join(allowed)})", key=key,
-                                 field=prefix + key, table=table, index=index)
-
-    def number(self, value: object, *, key: str, field: str, table: str = "",
-               index: int | None = None, positive: bool = False) -> float:
-        # bool is an int subclass in Python, but `true` is never a valid number here.
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(f"must be a number, got {value!r}", key=key, field=field,
-                             table=table, index=index)
-        number = float(value)
-        if not math.isfinite(number):
-            raise self.error(f"must be a finite number, got {value!r}", key=key, field=field,
-                             table=table, index=index)
-        if positive and number <= 0.0:
-            raise self.error(f"must be positive, got {value!r}", key=key, field=field,
-                             table=table, index=index)
-        return number
-
-    def numbers(self, value: object, *, key: str, field: str, table: str = "",
-                index: int | None = None, positive: bool = False) -> list[float]:
-        if not isinstance(value, list) or not value:
-            raise self.error(f"must be a non-empty array of numbers, got {value!r}", key=key,
-                             field=field, table=table, index=index)
-        return [self.number(item, key=key, field=f"{field}[{i}]", table=table, index=index,
-                            positive=positive)
-                for i, item in enumerate(value)]
-
-    def text(self, value: object, *, key: str, field: str, non_empty: bool) -> str:
-        if not isinstance(value, str) or (non_empty and not value.strip()):
-            kind = "a non-empty string" if non_empty else "a string"
-            raise self.error(f"must be {kind}, got {value!r}", key=key, field=field)
-        return value
-
-    def tables(self, value: object, *, key: str) -> list[dict]:
-        if not isinstance(value, list) or not value or not all(isinstance(t, dict) for t in value):
-            raise self.error(f"must be one or more [[{key}]] tables", key=key, field=key)
-        return value
-
-
-def _arrays_form(reader: _Reader, doc: dict) -> tuple[list[float], list[float], list[_Origin]]:
+def _arrays_form(reader: TomlFile, doc: dict) -> tuple[list[float], list[float], list[_Origin]]:
     """``positions_m = [...]`` and ``loads_kn = [...]`` at top level."""
     for key in ("positions_m", "loads_kn"):
         if key not in doc:
             raise reader.error("positions_m and loads_kn must be given together", key=None,
                                field=key)
-    positions = reader.numbers(doc["positions_m"], key="positions_m", field="positions_m")
-    loads_kn = reader.numbers(doc["loads_kn"], key="loads_kn", field="loads_kn", positive=True)
+    positions = reader.numbers(doc["positions_m"], non_empty=True, key="positions_m", field="positions_m")
+    loads_kn = reader.numbers(doc["loads_kn"], non_empty=True, key="loads_kn", field="loads_kn", positive=True)
     if len(loads_kn) != len(positions):
         raise reader.error(f"has {len(loads_kn)} entries but positions_m has "
                            f"{len(positions)}: one load per axle is needed",
@@ -133,11 +69,11 @@ def _arrays_form(reader: _Reader, doc: dict) -> tuple[list[float], list[float], 
     return positions, [1e3 * p for p in loads_kn], origins
 
 
-def _axle_tables_form(reader: _Reader, doc: dict) -> tuple[list[float], list[float],
+def _axle_tables_form(reader: TomlFile, doc: dict) -> tuple[list[float], list[float],
                                                               list[_Origin]]:
     """One ``[[axle]]`` table per axle with ``position_m`` and ``load_kn``."""
     positions, loads, origins = [], [], []
-    for i, axle in enumerate(reader.tables(doc["axle"], key="axle")):
+    for i, axle in enumerate(reader.tables(doc, "axle", non_empty=True)):
         prefix = f"axle[{i}]."
         reader.check_keys(axle, _AXLE_KEYS, table="axle", index=i, prefix=prefix)
         for key in _AXLE_KEYS:
@@ -154,7 +90,7 @@ def _axle_tables_form(reader: _Reader, doc: dict) -> tuple[list[float], list[flo
     return positions, loads, origins
 
 
-def _car_tables_form(reader: _Reader, doc: dict, gravity_m_s2: float,
+def _car_tables_form(reader: TomlFile, doc: dict, gravity_m_s2: float,
                      ) -> tuple[list[float], list[float], list[_Origin]]:
     """``[[car]]`` tables laid front to back, each repeated ``count`` times.
 
@@ -164,7 +100,7 @@ def _car_tables_form(reader: _Reader, doc: dict, gravity_m_s2: float,
     """
     positions, loads, origins = [], [], []
     car_front_m = 0.0
-    for i, car in enumerate(reader.tables(doc["car"], key="car")):
+    for i, car in enumerate(reader.tables(doc, "car", non_empty=True)):
         prefix = f"car[{i}]."
         where = {"table": "car", "index": i}
         reader.check_keys(car, _CAR_KEYS, prefix=prefix, **where)
@@ -180,7 +116,7 @@ def _car_tables_form(reader: _Reader, doc: dict, gravity_m_s2: float,
                                field=prefix + "count", **where)
         length = reader.number(car["length_m"], key="length_m", field=prefix + "length_m",
                                positive=True, **where)
-        in_car = reader.numbers(car["axle_positions_m"], key="axle_positions_m",
+        in_car = reader.numbers(car["axle_positions_m"], non_empty=True, key="axle_positions_m",
                                 field=prefix + "axle_positions_m", **where)
         for a, offset in enumerate(in_car):
             if not 0.0 <= offset <= length:
@@ -193,7 +129,7 @@ def _car_tables_form(reader: _Reader, doc: dict, gravity_m_s2: float,
                                field=prefix + ("mass_kg" if has_mass else "axle_loads_kn"),
                                **where)
         if has_loads:
-            car_loads_kn = reader.numbers(car["axle_loads_kn"], key="axle_loads_kn",
+            car_loads_kn = reader.numbers(car["axle_loads_kn"], non_empty=True, key="axle_loads_kn",
                                           field=prefix + "axle_loads_kn", positive=True,
                                           **where)
             if len(car_loads_kn) != len(in_car):
@@ -240,13 +176,11 @@ def parse_train(text: str, *, file: str = "<string>") -> AxleTrain:
         or non-positive values, axles out of order, or inconsistent counts; the message
         names the file, the line of the key and the field (e.g. ``axle[2].load_kn``).
     """
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        found = _DECODE_LINE_RE.search(str(exc))
-        raise TrainFileError(f"not valid TOML ({exc})", file=file,
-                             line=int(found.group(1)) if found else None) from exc
-    reader = _Reader(file, text)
+    return _train(TomlFile.from_text(text, file=file, error_type=TrainFileError))
+
+
+def _train(reader: TomlFile) -> AxleTrain:
+    doc, file = reader.data, reader.file
     reader.check_keys(doc, _TOP_KEYS)
 
     version = doc.get("format_version", FORMAT_VERSION)
@@ -255,11 +189,11 @@ def parse_train(text: str, *, file: str = "<string>") -> AxleTrain:
                            f"{version!r}", key="format_version", field="format_version")
     if "name" not in doc:
         raise reader.error("missing: every train needs a name", key=None, field="name")
-    name = reader.text(doc["name"], key="name", field="name", non_empty=True)
-    source = reader.text(doc.get("source", f"train file {file}"), key="source",
-                         field="source", non_empty=True)
+    name = reader.string(doc["name"], key="name", field="name", non_empty=True)
+    source = reader.string(doc.get("source", f"train file {file}"), key="source",
+                           field="source", non_empty=True)
     if "notes" in doc:
-        reader.text(doc["notes"], key="notes", field="notes", non_empty=False)
+        reader.string(doc["notes"], key="notes", field="notes", non_empty=False)
     if "provenance" in doc and not isinstance(doc["provenance"], dict):
         raise reader.error("must be a table of free-form provenance data", key="provenance",
                            field="provenance")
@@ -322,37 +256,7 @@ def load_train(path: str | os.PathLike[str]) -> AxleTrain:
     tbi.errors.TrainFileError
         The file cannot be read or its content is invalid (file, line and field named).
     """
-    file = os.fspath(path)
-    try:
-        raw = Path(file).read_bytes()
-    except OSError as exc:
-        raise TrainFileError(f"cannot read the file ({exc.strerror or exc})", file=file) from exc
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = raw[:exc.start].count(b"\n") + 1
-        raise TrainFileError(f"not UTF-8 text (byte {exc.start})", file=file, line=line) from exc
-    return parse_train(text, file=file)
-
-
-def _toml_string(value: str) -> str:
-    """A TOML basic string: quotes, backslashes and control characters escaped."""
-    out = []
-    for char in value:
-        if char in ('"', "\\"):
-            out.append("\\" + char)
-        elif ord(char) < 0x20 or ord(char) == 0x7F:
-            out.append(f"\\u{ord(char):04X}")
-        else:
-            out.append(char)
-    return '"' + "".join(out) + '"'
-
-
-def _toml_floats(values: np.ndarray, per_line: int = 6) -> str:
-    """A multi-line TOML array of floats; ``repr`` keeps every float exactly."""
-    items = [repr(float(v)) for v in values]
-    rows = [", ".join(items[i:i + per_line]) for i in range(0, len(items), per_line)]
-    return "[\n    " + ",\n    ".join(rows) + ",\n]"
+    return _train(TomlFile(os.fspath(path), TrainFileError))
 
 
 def train_to_toml(train: AxleTrain) -> str:
@@ -361,18 +265,13 @@ def train_to_toml(train: AxleTrain) -> str:
     Reading it back with :func:`parse_train` gives the same positions exactly and the
     same loads up to the N→kN→N conversion (at most one rounding each way).
     """
-    return "\n".join([
-        "# tbi train file (layout: docs/trains.md)",
-        f"format_version = {FORMAT_VERSION}",
-        f"name = {_toml_string(train.name)}",
-        f"source = {_toml_string(train.source)}",
-        f"rail_share = {train.rail_share!r}",
-        "# distance of each axle behind the first axle [m]",
-        f"positions_m = {_toml_floats(train.axle_positions_m)}",
-        "# static axle loads [kN], acting downward",
-        f"loads_kn = {_toml_floats(train.axle_loads_n / 1e3)}",
-        "",
-    ])
+    doc = {"format_version": FORMAT_VERSION, "name": train.name, "source": train.source,
+           "rail_share": float(train.rail_share),
+           "positions_m": [float(x) for x in train.axle_positions_m],
+           "loads_kn": [float(p) / 1e3 for p in train.axle_loads_n]}
+    return dumps(doc, comment="tbi train file (layout: docs/trains.md)\n"
+                              "positions_m: distance of each axle behind the first axle [m]\n"
+                              "loads_kn: static axle loads [kN], acting downward")
 
 
 def save_train(train: AxleTrain, path: str | os.PathLike[str]) -> None:

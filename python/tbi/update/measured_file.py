@@ -35,7 +35,7 @@ from typing import Sequence
 import numpy as np
 
 from tbi.errors import InputError, ModeFileError
-from tbi.update._toml import TomlDoc, toml_value
+from .._files.toml import TomlFile, dumps
 from tbi.update.measured import MeasuredModes, Sensor
 
 #: Layout version written by :func:`write_measured_modes` and accepted by the reader.
@@ -65,7 +65,7 @@ def read_measured_modes(path: str | Path) -> MeasuredModes:
         values, duplicate sensors, shape lengths that do not match the sensors, unknown
         sensor names, non-positive frequencies, a table and ``[[mode]]`` both or neither.
     """
-    doc = TomlDoc(path, ModeFileError)
+    doc = TomlFile(path, ModeFileError)
     data = doc.data
     doc.check_keys(data, _TOP_KEYS)
     doc.check_format(FORMAT)
@@ -73,13 +73,13 @@ def read_measured_modes(path: str | Path) -> MeasuredModes:
     if component != "uz":
         raise doc.error(f"only vertical shapes (component = \"uz\") are supported, got {component!r}",
                         key="component", field="component")
-    source = doc.string(data.get("source", f"measured modes {doc.file}"), key="source", field="source")
+    source = doc.string(data.get("source", f"measured modes {doc.file}"), key="source", field="source", non_empty=True)
     sensors = _sensors(doc)
     if ("table" in data) == ("mode" in data):
         raise doc.error("give the modes either as [[mode]] tables or as table = \"file.csv\", exactly one",
                         key="table" if "table" in data else None, field="mode")
     if "table" in data:
-        csv_path = Path(doc.file).parent / doc.string(data["table"], key="table", field="table")
+        csv_path = Path(doc.file).parent / doc.string(data["table"], key="table", field="table", non_empty=True)
         modes = _csv_modes(csv_path, sensors)
     else:
         modes = _toml_modes(doc, sensors)
@@ -92,7 +92,7 @@ def read_measured_modes(path: str | Path) -> MeasuredModes:
                             field=exc.field) from None
 
 
-def _line_of_field(doc: TomlDoc, fld: str | None) -> int | None:
+def _line_of_field(doc: TomlFile, fld: str | None) -> int | None:
     """Best line for a MeasuredModes validation field like ``mode[2].shape``."""
     if not fld or not fld.startswith(("mode[", "sensor[")):
         return None
@@ -104,8 +104,8 @@ def _line_of_field(doc: TomlDoc, fld: str | None) -> int | None:
         return None
 
 
-def _sensors(doc: TomlDoc) -> list[Sensor]:
-    tables = doc.tables("sensor")
+def _sensors(doc: TomlFile) -> list[Sensor]:
+    tables = doc.tables(doc.data, "sensor")
     if not tables:
         raise doc.error("no [[sensor]] tables: the sensor positions are required", field="sensor")
     sensors, seen = [], {}
@@ -115,7 +115,7 @@ def _sensors(doc: TomlDoc) -> list[Sensor]:
         if "name" not in t or "x" not in t:
             missing = "name" if "name" not in t else "x"
             raise doc.error("missing", field=f"sensor[{i}].{missing}", **kw)
-        name = doc.string(t["name"], key="name", field=f"sensor[{i}].name", **kw)
+        name = doc.string(t["name"], key="name", field=f"sensor[{i}].name", **kw, non_empty=True)
         if name in seen:
             raise doc.error(f"duplicate sensor name {name!r} (also sensor[{seen[name]}])", key="name",
                             field=f"sensor[{i}].name", **kw)
@@ -126,8 +126,8 @@ def _sensors(doc: TomlDoc) -> list[Sensor]:
     return sensors
 
 
-def _toml_modes(doc: TomlDoc, sensors: list[Sensor]) -> dict:
-    tables = doc.tables("mode")
+def _toml_modes(doc: TomlFile, sensors: list[Sensor]) -> dict:
+    tables = doc.tables(doc.data, "mode")
     if not tables:
         raise doc.error("no [[mode]] tables", key="mode", field="mode")
     names = [s.name for s in sensors]
@@ -140,8 +140,8 @@ def _toml_modes(doc: TomlDoc, sensors: list[Sensor]) -> dict:
             if required not in t:
                 raise doc.error("missing", field=f"mode[{j}].{required}", **kw)
         freqs.append(doc.number(t["frequency_hz"], key="frequency_hz", field=f"mode[{j}].frequency_hz",
-                                positive=True, **kw))
-        labels.append(doc.string(t["label"], key="label", field=f"mode[{j}].label", **kw)
+                                above=0.0, **kw))
+        labels.append(doc.string(t["label"], key="label", field=f"mode[{j}].label", **kw, non_empty=True)
                       if "label" in t else str(j + 1))
         shapes.append(_shape(doc, t["shape"], names, j))
         for k in _OPTIONAL_PER_MODE:
@@ -152,7 +152,7 @@ def _toml_modes(doc: TomlDoc, sensors: list[Sensor]) -> dict:
     return out
 
 
-def _shape(doc: TomlDoc, value, names: list[str], j: int) -> np.ndarray:
+def _shape(doc: TomlFile, value, names: list[str], j: int) -> np.ndarray:
     kw = dict(table="mode", index=j, key="shape")
     fld = f"mode[{j}].shape"
     row = np.full(len(names), math.nan)
@@ -172,7 +172,7 @@ def _shape(doc: TomlDoc, value, names: list[str], j: int) -> np.ndarray:
     return row
 
 
-def _shape_value(doc: TomlDoc, v, fld: str, kw: dict) -> float:
+def _shape_value(doc: TomlFile, v, fld: str, kw: dict) -> float:
     if isinstance(v, float) and math.isnan(v):
         return math.nan  # not measured
     return doc.number(v, field=fld, **kw)
@@ -246,19 +246,19 @@ def write_measured_modes(path: str | Path, measured: MeasuredModes, *, overwrite
     path = Path(path)
     if path.exists() and not overwrite:
         raise FileExistsError(f"{path} exists (pass overwrite=True)")
-    out = [f"format = {toml_value(FORMAT)}", f"source = {toml_value(measured.source or 'tbi')}", ""]
-    for s in measured.sensors:
-        out += ["[[sensor]]", f"name = {toml_value(s.name)}", f"x = {toml_value(float(s.x))}",
-                f"y = {toml_value(float(s.y))}", ""]
+    doc: dict = {"format": FORMAT, "source": measured.source or "tbi",
+                 "sensor": [{"name": s.name, "x": float(s.x), "y": float(s.y)} for s in measured.sensors]}
+    modes = []
     for j in range(measured.n_modes):
-        out += ["[[mode]]", f"label = {toml_value(measured.labels[j])}",
-                f"frequency_hz = {toml_value(float(measured.frequencies_hz[j]))}"]
+        mode: dict = {"label": measured.labels[j], "frequency_hz": float(measured.frequencies_hz[j])}
         for k in _OPTIONAL_PER_MODE:
             arr = getattr(measured, k)
             if arr is not None and not math.isnan(arr[j]):
-                out.append(f"{k} = {toml_value(float(arr[j]))}")
-        out += [f"shape = {toml_value([float(v) for v in measured.shapes[j]])}", ""]
-    path.write_text("\n".join(out), encoding="utf-8")
+                mode[k] = float(arr[j])
+        mode["shape"] = [float(v) for v in measured.shapes[j]]
+        modes.append(mode)
+    doc["mode"] = modes
+    path.write_text(dumps(doc), encoding="utf-8")
     return path
 
 

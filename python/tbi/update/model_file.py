@@ -65,7 +65,7 @@ from typing import Any
 
 from tbi.errors import InputError
 from tbi.fe import BeamModel, OutputPoint, PointMass, Span, Support, Track
-from tbi.update._toml import TomlDoc, toml_value
+from .._files.toml import TomlFile, dumps
 from tbi.update.settings import UpdateSettings
 from tbi.update.variables import DesignSpace, Variable
 
@@ -114,10 +114,10 @@ class ModelFile:
     provenance: dict = field(default_factory=dict)
 
 
-def _items(doc: TomlDoc, table: str) -> tuple:
+def _items(doc: TomlFile, table: str) -> tuple:
     cls, required, optional = _ITEMS[table]
     items = []
-    for i, t in enumerate(doc.tables(table)):
+    for i, t in enumerate(doc.tables(doc.data, table)):
         where = dict(table=table, index=i)
         doc.check_keys(t, required + optional, prefix=f"{table}[{i}].", **where)
         for key in required:
@@ -127,7 +127,7 @@ def _items(doc: TomlDoc, table: str) -> tuple:
         for key, value in t.items():
             fld = f"{table}[{i}].{key}"
             if key == "name":
-                kwargs[key] = doc.string(value, key=key, field=fld, **where)
+                kwargs[key] = doc.string(value, key=key, field=fld, **where, non_empty=True)
             elif key == "continuous":
                 kwargs[key] = doc.boolean(value, key=key, field=fld, **where)
             else:
@@ -140,19 +140,19 @@ def _items(doc: TomlDoc, table: str) -> tuple:
     return tuple(items)
 
 
-def _model(doc: TomlDoc) -> BeamModel:
+def _model(doc: TomlFile) -> BeamModel:
     data = doc.data
     spans = _items(doc, "span")
     if not spans:
         raise doc.error("no [[span]] tables: a model needs at least one span", field="span")
     kwargs: dict[str, Any] = {"spans": spans, "name": doc.string(data.get("name", Path(doc.file).stem),
-                                                                  key="name", field="name")}
+                                                                  key="name", field="name", non_empty=True)}
     for table in ("support", "track", "output_point", "point_mass"):
         if table in data:
             kwargs[_ATTRIBUTE[table]] = _items(doc, table)
     if "element_size" in data:
         kwargs["element_size"] = doc.number(data["element_size"], key="element_size", field="element_size",
-                                            positive=True)
+                                            above=0.0)
     if "min_elements_per_span" in data:
         n = data["min_elements_per_span"]
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
@@ -173,8 +173,8 @@ def _model(doc: TomlDoc) -> BeamModel:
         raise doc.error_type(exc.reason, file=doc.file, line=line, field=fld) from None
 
 
-def _modes(doc: TomlDoc) -> dict:
-    t = doc.table("modes")
+def _modes(doc: TomlFile) -> dict:
+    t = doc.table(doc.data, "modes")
     doc.check_keys(t, _MODES_KEYS, table="modes", prefix="modes.")
     if "n_modes" in t and "max_frequency_hz" in t:
         raise doc.error("give n_modes or max_frequency_hz, not both", key="n_modes", table="modes",
@@ -189,7 +189,7 @@ def _modes(doc: TomlDoc) -> dict:
     else:
         f = t.get("max_frequency_hz", "en1991")
         out["max_frequency_hz"] = f if f == "en1991" else doc.number(
-            f, key="max_frequency_hz", table="modes", field="modes.max_frequency_hz", positive=True)
+            f, key="max_frequency_hz", table="modes", field="modes.max_frequency_hz", above=0.0)
     if "damping" in t:
         d = t["damping"]
         values = d if isinstance(d, list) else [d]
@@ -199,9 +199,9 @@ def _modes(doc: TomlDoc) -> dict:
     return out
 
 
-def _variables(doc: TomlDoc) -> tuple[Variable, ...]:
+def _variables(doc: TomlFile) -> tuple[Variable, ...]:
     out = []
-    for i, t in enumerate(doc.tables("variable")):
+    for i, t in enumerate(doc.tables(doc.data, "variable")):
         where = dict(table="variable", index=i)
         prefix = f"variable[{i}]."
         doc.check_keys(t, _VARIABLE_KEYS, prefix=prefix, **where)
@@ -210,20 +210,20 @@ def _variables(doc: TomlDoc) -> tuple[Variable, ...]:
                             field=prefix + "parameter", **where)
         if "parameter" in t:
             params: tuple[str, ...] = (doc.string(t["parameter"], key="parameter", field=prefix + "parameter",
-                                                  **where),)
+                                                  **where, non_empty=True),)
         else:
             raw = t["parameters"]
             if not isinstance(raw, list) or not raw:
                 raise doc.error("must be a non-empty array of names", key="parameters",
                                 field=prefix + "parameters", **where)
-            params = tuple(doc.string(p, key="parameters", field=prefix + "parameters", **where) for p in raw)
+            params = tuple(doc.string(p, key="parameters", field=prefix + "parameters", **where, non_empty=True) for p in raw)
         kwargs: dict[str, Any] = {"parameters": params}
         for key in ("lower", "upper", "initial"):
             if key in t:
                 kwargs[key] = doc.number(t[key], key=key, field=prefix + key, **where)
         for key in ("name", "kind"):
             if key in t:
-                kwargs[key] = doc.string(t[key], key=key, field=prefix + key, **where)
+                kwargs[key] = doc.string(t[key], key=key, field=prefix + key, **where, non_empty=True)
         try:
             out.append(Variable(**kwargs))
         except InputError as exc:
@@ -233,7 +233,7 @@ def _variables(doc: TomlDoc) -> tuple[Variable, ...]:
     return tuple(out)
 
 
-def _check_variables(doc: TomlDoc, model: BeamModel, variables: tuple[Variable, ...]) -> None:
+def _check_variables(doc: TomlFile, model: BeamModel, variables: tuple[Variable, ...]) -> None:
     """Bind the variables to the model once, so that unknown or non-updatable parameters,
     duplicates and factors on infinite values are reported with their line."""
     if not variables:
@@ -246,13 +246,13 @@ def _check_variables(doc: TomlDoc, model: BeamModel, variables: tuple[Variable, 
         index = names.index(label) if label in names else None
         key = None
         if index is not None:
-            key = "parameter" if "parameter" in doc.tables("variable")[index] else "parameters"
+            key = "parameter" if "parameter" in doc.tables(doc.data, "variable")[index] else "parameters"
         raise doc.error(exc.reason, key=key, table="variable", index=index,
                         field=f"variable[{index}].{key}" if index is not None else "variable") from None
 
 
-def _update(doc: TomlDoc) -> tuple[UpdateSettings, str]:
-    t = doc.table("update")
+def _update(doc: TomlFile) -> tuple[UpdateSettings, str]:
+    t = doc.table(doc.data, "update")
     doc.check_keys(t, _UPDATE_KEYS, table="update", prefix="update.")
     method = t.get("method", "scipy")
     if method not in ("scipy", "seed"):
@@ -283,7 +283,7 @@ def load_model_file(path: str | Path) -> ModelFile:
         non-numeric values, values the FE model refuses (e.g. ``span[1].EI`` <= 0, wrong
         number of supports), bad variables (inverted bounds …) or settings.
     """
-    doc = TomlDoc(path)
+    doc = TomlFile(path)
     doc.check_keys(doc.data, _TOP_KEYS)
     doc.check_format(FORMAT)
     model = _model(doc)
@@ -291,20 +291,15 @@ def load_model_file(path: str | Path) -> ModelFile:
     variables = _variables(doc)
     _check_variables(doc, model, variables)
     settings, method = _update(doc)
-    provenance = doc.table("provenance")
+    provenance = doc.table(doc.data, "provenance")
     return ModelFile(path=Path(path), model=model, variables=variables, settings=settings, method=method,
                      modes=modes, provenance=dict(provenance))
 
 
-def _item_lines(table: str, item: Any, optional_defaults: dict[str, Any]) -> list[str]:
+def _item_table(table: str, item: Any, optional_defaults: dict[str, Any]) -> dict:
     cls, required, optional = _ITEMS[table]
-    lines = [f"[[{table}]]"]
-    for key in required + optional:
-        value = getattr(item, key)
-        if key in optional_defaults and value == optional_defaults[key]:
-            continue
-        lines.append(f"{key} = {toml_value(value)}")
-    return lines + [""]
+    return {key: getattr(item, key) for key in required + optional
+            if not (key in optional_defaults and getattr(item, key) == optional_defaults[key])}
 
 
 def write_model_file(path: str | Path, model: BeamModel, *, variables: tuple[Variable, ...] = (),
@@ -318,48 +313,31 @@ def write_model_file(path: str | Path, model: BeamModel, *, variables: tuple[Var
     path = Path(path)
     if path.exists() and not overwrite:
         raise FileExistsError(f"{path} exists (pass overwrite=True)")
-    out = [f"format = {toml_value(FORMAT)}", f"name = {toml_value(model.name)}",
-           f"element_size = {toml_value(float(model.element_size))}",
-           f"min_elements_per_span = {int(model.min_elements_per_span)}"]
+    doc: dict[str, Any] = {"format": FORMAT, "name": model.name, "element_size": float(model.element_size),
+                           "min_elements_per_span": int(model.min_elements_per_span)}
     if not model.tracks:
-        out.append("track = []  # no rail lines")  # a top-level key: must precede every table
-    out.append("")
-    for s in model.spans:
-        out += _item_lines("span", s, {"added_mass": 0.0, "added_radius": 0.0})
-    for s in model.supports:
-        out += _item_lines("support", s, {"kz": math.inf, "kt": math.inf, "continuous": True})
-    for t in model.tracks:
-        out += _item_lines("track", t, {})
-    for p in model.output_points:
-        out += _item_lines("output_point", p, {})
-    for p in model.point_masses:
-        out += _item_lines("point_mass", p, {"y": 0.0, "Ix": 0.0})
+        doc["track"] = []  # no rail lines (an absent [[track]] means the default track)
+    doc["span"] = [_item_table("span", s, {"added_mass": 0.0, "added_radius": 0.0}) for s in model.spans]
+    doc["support"] = [_item_table("support", s, {"kz": math.inf, "kt": math.inf, "continuous": True})
+                      for s in model.supports]
+    for table, items, defaults in (("track", model.tracks, {}), ("output_point", model.output_points, {}),
+                                   ("point_mass", model.point_masses, {"y": 0.0, "Ix": 0.0})):
+        if items:
+            doc[table] = [_item_table(table, item, defaults) for item in items]
     if modes:
-        out.append("[modes]")
-        out += [f"{k} = {toml_value(v)}" for k, v in modes.items()]
-        out.append("")
-    for v in variables:
-        out.append("[[variable]]")
-        out.append(f"parameters = {toml_value(list(v.parameters))}")
-        out.append(f"name = {toml_value(v.name)}")
-        out += [f"lower = {toml_value(float(v.lower))}", f"upper = {toml_value(float(v.upper))}"]
-        if v.initial is not None:
-            out.append(f"initial = {toml_value(float(v.initial))}")
-        out += [f"kind = {toml_value(v.kind)}", ""]
+        doc["modes"] = dict(modes)
+    if variables:
+        doc["variable"] = [{"parameters": list(v.parameters), "name": v.name, "lower": float(v.lower),
+                            "upper": float(v.upper),
+                            **({} if v.initial is None else {"initial": float(v.initial)}), "kind": v.kind}
+                           for v in variables]
     if settings is not None or method is not None:
-        out.append("[update]")
-        if method is not None:
-            out.append(f"method = {toml_value(method)}")
+        update: dict[str, Any] = {} if method is None else {"method": method}
         if settings is not None:
-            for key in _UPDATE_KEYS[1:]:
-                value = getattr(settings, key)
-                if value is not None:
-                    out.append(f"{key} = {toml_value(value)}")
-        out.append("")
+            update.update({key: getattr(settings, key) for key in _UPDATE_KEYS[1:]
+                           if getattr(settings, key) is not None})
+        doc["update"] = update
     if provenance:
-        out.append("[provenance]")
-        for k, v in provenance.items():
-            out.append(f"{toml_value(str(k))} = {toml_value(v)}")
-        out.append("")
-    path.write_text("\n".join(out), encoding="utf-8")
+        doc["provenance"] = {str(k): v for k, v in provenance.items()}
+    path.write_text(dumps(doc), encoding="utf-8")
     return path
