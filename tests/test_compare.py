@@ -14,9 +14,9 @@ from scipy import signal as sg
 import tbi
 from tbi.cli import main
 from tbi.compare import JointSpring, Model, Processing, Structure, compare
-from tbi.compare.model_file import read_model, write_model
-from tbi.compare.sensors import sensor_shapes
-from tbi.compare.structure import SpringFamily
+from tbi.model.file import read_model, write_model
+from tbi.model.sensors import sensor_shapes
+from tbi.model.structure import SpringFamily
 from tbi.errors import InputError
 from tbi.fe import BeamModel, OutputPoint, Span, Support, Track
 from tbi.measure import Passage, Sensor, TrainInfo, load_passages

@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 from tbi.cli import main
-from tbi.compare.model_file import read_model
+from tbi.model.file import read_model
 from tbi.diagnose import catalogue, diagnose, get_effect, unregister_effect
 from tbi.errors import InputError
 from tbi.measure import load_passages
@@ -125,7 +125,7 @@ def test_irregularity_candidate_needs_the_track_profile(tmp_path):
 
 
 def test_model_file_keeps_the_track_profile(tmp_path):
-    from tbi.compare.model_file import read_model, write_model
+    from tbi.model.file import read_model, write_model
     from tbi.track import Irregularity
 
     model = viaduct_campaign([], n_passages=2, track_profile=True).model

@@ -15,7 +15,7 @@ import shutil
 from pathlib import Path
 
 from tbi.compare import compare
-from tbi.compare.model_file import read_model, write_model
+from tbi.model import read_model, write_model
 from tbi.compare.report import write_compare_outputs
 from tbi.diagnose import diagnose
 from tbi.diagnose.fe_resolution import resolve_in_fe

@@ -22,13 +22,13 @@ MEASURED  passage sidecars (.toml), HDF5 archives (.h5) or folders of them (docs
 
 def load_model_arg(path: str):
     """A Model from a model file (.toml) or a mode file."""
-    from tbi.compare.model import Model
-    from tbi.compare.model_file import read_model
+    from ..model.file import read_model
+    from ..model.model import Model
 
     p = Path(path)
     if p.suffix.lower() == ".toml":
         return read_model(p)
-    from tbi import io as tbi_io
+    from .. import io as tbi_io
 
     return Model(modes=tbi_io.read(p), name=p.stem)
 
@@ -49,16 +49,16 @@ def add_common(parser) -> None:
 
 
 def processing_from(args):
-    from tbi.compare.processing import Processing
+    from ..compare.processing import Processing
 
     return Processing(band_hz=tuple(args.band) if args.band else None, fit_speed=args.fit_speed,
                       max_offset_s=args.max_offset)
 
 
 def run(args) -> int:
-    from tbi.compare.compare import compare
-    from tbi.compare.report import comparison_dict, write_compare_outputs
-    from tbi.measure import load_passages
+    from ..compare.compare import compare
+    from ..compare.report import comparison_dict, write_compare_outputs
+    from ..measure import load_passages
 
     model = load_model_arg(args.model)
     passages = load_passages(args.measured)

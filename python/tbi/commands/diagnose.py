@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from tbi.commands.compare import add_common, load_model_arg, processing_from
+from .compare import add_common, load_model_arg, processing_from
 
 HELP = "find the physical effect the model misses (and with --apply add it until nothing is left)"
 DESCRIPTION = """\
@@ -37,11 +37,11 @@ def _import_plugin(path: str) -> None:
 
 
 def run(args) -> int:
-    from tbi.compare.model_file import write_model
-    from tbi.diagnose.catalogue import catalogue, get_effect
-    from tbi.diagnose.diagnose import diagnose
-    from tbi.diagnose.report import diagnosis_dict, text_report, write_diagnosis_outputs
-    from tbi.measure import load_passages
+    from ..diagnose.catalogue import catalogue, get_effect
+    from ..diagnose.diagnose import diagnose
+    from ..diagnose.report import diagnosis_dict, text_report, write_diagnosis_outputs
+    from ..measure import load_passages
+    from ..model.file import write_model
 
     if args.fe_update and not args.apply:
         raise ValueError("--fe-update needs --apply (it resolves the effects that --apply adds)")
@@ -59,13 +59,13 @@ def run(args) -> int:
                 sys.stderr.write("\n")
             sys.stderr.flush()
 
-    from tbi.compare.compare import prepare_dataset
+    from ..compare.compare import prepare_dataset
 
     data = prepare_dataset(model, passages, processing_from(args), sensors)
     diag = diagnose(model, data, effects=effects, apply=args.apply, max_rounds=args.max_rounds,
                     progress=progress, workers=args.workers)
     if args.fe_update:
-        from tbi.diagnose.fe_resolution import resolve_in_fe
+        from ..diagnose.fe_resolution import resolve_in_fe
 
         resolve_in_fe(diag)
     if args.json:

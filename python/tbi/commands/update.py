@@ -7,7 +7,7 @@ import json
 import logging
 from pathlib import Path
 
-from tbi.errors import TbiError
+from ..errors import TbiError
 
 logger = logging.getLogger(__name__)
 
@@ -44,7 +44,7 @@ def register(subparsers) -> None:
 
 
 def _read_measured(path: Path, units: str):
-    from tbi.update import read_measured_modes, read_measured_uff
+    from ..update import read_measured_modes, read_measured_uff
 
     suffix = path.suffix.lower()
     if suffix == ".toml":
@@ -63,10 +63,8 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 def run_update(args) -> int:
     """Handler of ``tbi update``; returns the exit code (0 also when constraints are not met)."""
-    from tbi.io import write_modes
-    from tbi.update import (UpdateProblem, eigenvalue_sensitivities, load_model_file, update_model,
-                            write_model_file)
-    from tbi.update import plots
+    from ..io import write_modes
+    from ..update import UpdateProblem, eigenvalue_sensitivities, load_model_file, plots, update_model, write_model_file
 
     model_path = Path(args.model)
     spec = load_model_file(model_path)

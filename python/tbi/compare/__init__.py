@@ -6,12 +6,12 @@
 >>> print(cmp.report())                                           # doctest: +SKIP
 """
 
-from tbi.compare.align import PassageFit
-from tbi.compare.compare import Comparison, Dataset, compare, error_of, evaluate, prepare_dataset
-from tbi.compare.metrics import ChannelMetrics
-from tbi.compare.model import AppliedEffect, Model, ModelResponse
-from tbi.compare.processing import Processing
-from tbi.compare.structure import JointSpring, Structure
+from ..model.model import AppliedEffect, Model, ModelResponse
+from ..model.structure import JointSpring, Structure
+from .align import PassageFit
+from .compare import Comparison, Dataset, compare, error_of, evaluate, prepare_dataset
+from .metrics import ChannelMetrics
+from .processing import Processing
 
 __all__ = ["AppliedEffect", "ChannelMetrics", "Comparison", "Dataset", "JointSpring", "Model", "ModelResponse",
            "PassageFit", "Processing", "Structure", "compare", "error_of", "evaluate", "prepare_dataset"]

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import signal as sg
+from scipy.interpolate import make_interp_spline
 from scipy.optimize import minimize_scalar
 
-from tbi.compare.processing import PreparedPassage, Processing
+from .processing import PreparedPassage, Processing
 
 #: Gauss–Newton iterations of the entry-time refinement, and the step [s] that ends them.
 REFINE_ITERATIONS = 6
@@ -34,7 +35,7 @@ class PassageFit:
     Attributes
     ----------
     prepared : the processed measurement.
-    response : the model response (tbi.compare.ModelResponse).
+    response : the model response (tbi.model.ModelResponse).
     tau : fitted entry time [s] after the first sample.
     speed_factor : simulated speed / nominal speed.
     model : (n, k) filtered model signal on the measured grid.
@@ -88,8 +89,6 @@ class ShiftedModel:
     """
 
     def __init__(self, response, pp: PreparedPassage, tau_ref: float) -> None:
-        from scipy.interpolate import make_interp_spline
-
         self.tau_ref = float(tau_ref)
         self.exact = sample_model(response, pp, tau_ref)
         self._t = pp.t

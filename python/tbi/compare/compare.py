@@ -10,15 +10,18 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
-from tbi.compare.align import PassageFit, align, fit_speed
-from tbi.compare.metrics import WINDOW_NAMES, ChannelMetrics, channel_metrics
-from tbi.compare.model import Model
-from tbi.compare.processing import PreparedPassage, Processing, noise_floor, prepare
-from tbi.measure.passage import Passage
+from ..measure.passage import Passage
+from ..model.model import Model
+from .align import PassageFit, align, fit_speed
+from .evidence import Evidence
+from .localise import Localisation, localise
+from .metrics import WINDOW_NAMES, ChannelMetrics, channel_metrics
+from .processing import PreparedPassage, Processing, noise_floor, prepare
+from .report import comparison_dict, text_report
 
 log = logging.getLogger(__name__)
 
@@ -167,24 +170,24 @@ class Comparison:
                  "speed_kmh_fitted": f.passage.train.speed_kmh * f.speed_factor} for f in self.fits]
 
     # ------------------------------------------------------------------ where it fails
-    def localise(self):
-        """The :class:`tbi.compare.localise.Localisation` (windows, bands, sensors, speeds)."""
-        if self._localisation is None:
-            from tbi.compare.localise import localise
+    def localise(self, evidence: Callable[[Comparison], Evidence] | None = None) -> Localisation:
+        """The :class:`tbi.compare.localise.Localisation` (windows, bands, sensors, speeds).
 
+        ``evidence`` replaces :func:`tbi.compare.evidence.gather` as the source of the residual
+        signatures; the default localisation is computed once and kept.
+        """
+        if evidence is not None:
+            return localise(self, evidence)
+        if self._localisation is None:
             self._localisation = localise(self)
         return self._localisation
 
     def report(self) -> str:
         """A readable text report (numbers and words)."""
-        from tbi.compare.report import text_report
-
         return text_report(self)
 
     def to_dict(self) -> dict:
         """Everything as JSON-serialisable data."""
-        from tbi.compare.report import comparison_dict
-
         return comparison_dict(self)
 
 

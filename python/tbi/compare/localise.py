@@ -15,10 +15,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any, Callable
 
 import numpy as np
 
-from tbi.compare.metrics import WINDOW_NAMES, window_masks
+from .evidence import Evidence, gather
+from .metrics import WINDOW_NAMES, window_masks
 
 #: Sensors at |y| ≥ this [m] count as deck-edge sensors.
 EDGE_OFFSET_M = 1.0
@@ -61,10 +63,12 @@ class Localisation:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
-def localise(cmp) -> Localisation:
-    """The :class:`Localisation` of a :class:`tbi.compare.Comparison`."""
-    from tbi.diagnose.evidence import gather
+def localise(cmp, evidence: Callable[[Any], Evidence] = gather) -> Localisation:
+    """The :class:`Localisation` of a :class:`tbi.compare.Comparison`.
 
+    ``evidence`` computes the residual signatures (spectral peaks, torsion) that the words
+    cite; the default is :func:`tbi.compare.evidence.gather`.
+    """
     loc = Localisation()
     proc = cmp.data.processing
     fits = cmp.fits
@@ -108,7 +112,7 @@ def localise(cmp) -> Localisation:
         wb = max(loc.bands, key=lambda d: d["residual_share"])
         loc.words.append(f"frequency: {100 * wb['residual_share']:.0f} % of the residual lies in {wb['band']} "
                          f"(band NRMSE {100 * wb['nrmse']:.3g} %)")
-    ev = gather(cmp)
+    ev = evidence(cmp)
     loc.peaks = ev.residual_peaks
     for p in ev.residual_peaks[:4]:
         if p["explained"]:

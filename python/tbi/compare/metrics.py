@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal as sg
 
-from tbi.compare.align import PassageFit, _columns
-from tbi.compare.processing import LOWPASS_ORDER, Processing, apply_filter
+from .align import PassageFit, _columns
+from .processing import LOWPASS_ORDER, Processing, apply_filter
 
 WINDOW_NAMES = ("before entry", "entry", "on bridge", "exit", "free decay")
 

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tbi.compare.metrics import window_masks
-from tbi.plot import _pyplot
+from ..plot import _pyplot
+from .metrics import window_masks
 
 WINDOW_COLOURS = {"entry": "#fde0c5", "on bridge": "#facba6", "exit": "#f8b58b", "free decay": "#e0f0e3"}
 

@@ -26,9 +26,9 @@ from functools import lru_cache
 import numpy as np
 from scipy import signal as sg
 
-from tbi.compare.sensors import unsimulated_reason
-from tbi.measure.gaps import nan_runs
-from tbi.measure.passage import Passage
+from ..measure.gaps import nan_runs
+from ..measure.passage import Passage
+from ..model.sensors import unsimulated_reason
 
 log = logging.getLogger(__name__)
 

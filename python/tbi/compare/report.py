@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import plots as pl
+
 
 def _clean(x):
     """JSON-safe copy: numpy scalars to Python, NaN/inf to None."""
@@ -98,8 +100,6 @@ def text_report(cmp) -> str:
 def write_compare_outputs(cmp, out: str | Path, *, overwrite: bool = False, plots: bool = True,
                           max_overlays: int = 2) -> dict:
     """compare.json, report.md and the plots in ``out``; returns {name: path}."""
-    from tbi.compare import plots as pl
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files = {"json": out / "compare.json", "report": out / "report.md"}

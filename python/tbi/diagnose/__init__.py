@@ -7,12 +7,12 @@
 Effects are plugins (:class:`Effect`); :func:`register_effect` adds your own to the catalogue.
 """
 
-from tbi.diagnose.catalogue import catalogue, default_catalogue, get_effect, register_effect, unregister_effect
-from tbi.diagnose.diagnose import Candidate, Diagnosis, Round, diagnose, diagnose_round, split_passages
-from tbi.diagnose.effect import Effect, EffectContext, Parameter, Screening
-from tbi.diagnose.evidence import Evidence, gather
-from tbi.diagnose.fit import FitResult, fit_effects
-from tbi.diagnose.ledger import Ledger, Revision
+from ..compare.evidence import Evidence, gather
+from ..model.effect import Effect, EffectContext, Parameter, Screening
+from .catalogue import catalogue, default_catalogue, get_effect, register_effect, unregister_effect
+from .diagnose import Candidate, Diagnosis, Round, diagnose, diagnose_round, split_passages
+from .fit import FitResult, fit_effects
+from .ledger import Ledger, Revision
 
 __all__ = ["Candidate", "Diagnosis", "Effect", "EffectContext", "Evidence", "FitResult", "Ledger", "Parameter",
            "Revision", "Round", "Screening", "catalogue", "default_catalogue", "diagnose", "diagnose_round",

@@ -11,18 +11,17 @@
 
 from __future__ import annotations
 
-from tbi.diagnose.effect import Effect
-from tbi.diagnose.effects.added_mass import AddedMass
-from tbi.diagnose.effects.bearings import ElasticBearings
-from tbi.diagnose.effects.damping import ModalDamping
-from tbi.diagnose.effects.eccentric_track import EccentricTrack
-from tbi.diagnose.effects.load_distribution import LoadDistribution
-from tbi.diagnose.effects.sensors import SensorDelay, SensorGain
-from tbi.diagnose.effects.span_coupling import SpanCoupling
-from tbi.diagnose.effects.stiffness import FrequencyScale
-from tbi.diagnose.effects.vbi import TrackIrregularity, VehicleBridgeInteraction
-
-_USER: dict[str, Effect] = {}
+from ..model.effect import Effect
+from ..model.registry import get_effect, register_builtin, register_effect, unregister_effect, user_effects
+from .effects.added_mass import AddedMass
+from .effects.bearings import ElasticBearings
+from .effects.damping import ModalDamping
+from .effects.eccentric_track import EccentricTrack
+from .effects.load_distribution import LoadDistribution
+from .effects.sensors import SensorDelay, SensorGain
+from .effects.span_coupling import SpanCoupling
+from .effects.stiffness import FrequencyScale
+from .effects.vbi import TrackIrregularity, VehicleBridgeInteraction
 
 
 def default_catalogue() -> list[Effect]:
@@ -33,26 +32,9 @@ def default_catalogue() -> list[Effect]:
 
 def catalogue() -> list[Effect]:
     """The built-in effects followed by the registered user effects."""
-    return default_catalogue() + list(_USER.values())
+    return default_catalogue() + user_effects()
 
 
-def register_effect(effect: Effect) -> Effect:
-    """Add (or replace, by name) a user effect; returns it."""
-    if not isinstance(effect, Effect):
-        raise TypeError(f"register_effect needs an Effect instance, got {type(effect).__name__}")
-    if not effect.name:
-        raise ValueError("an effect needs a name")
-    _USER[effect.name] = effect
-    return effect
+register_builtin(default_catalogue())
 
-
-def unregister_effect(name: str) -> None:
-    _USER.pop(name, None)
-
-
-def get_effect(name: str) -> Effect:
-    """The effect called ``name`` (built-in or registered)."""
-    for e in catalogue():
-        if e.name == name:
-            return e
-    raise KeyError(f"no effect {name!r}; known: {', '.join(e.name for e in catalogue())}")
+__all__ = ["catalogue", "default_catalogue", "get_effect", "register_effect", "unregister_effect"]

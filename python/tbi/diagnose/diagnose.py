@@ -24,19 +24,22 @@ from __future__ import annotations
 
 import logging
 import math
+import multiprocessing
+import os
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Sequence
 
-from tbi.compare.compare import Comparison, Dataset, compare, error_of, evaluate, prepare_dataset
-from tbi.compare.model import Model
-from tbi.compare.processing import Processing
-from tbi.diagnose.catalogue import catalogue as full_catalogue
-from tbi.diagnose.catalogue import get_effect
-from tbi.diagnose.effect import Effect, Screening
-from tbi.diagnose.evidence import Evidence, gather
-from tbi.diagnose.fit import FitResult, fit_effects
-from tbi.diagnose.ledger import Ledger
+from ..compare.compare import Comparison, Dataset, compare, error_of, evaluate, prepare_dataset
+from ..compare.evidence import Evidence, gather
+from ..compare.processing import Processing
+from ..model.effect import Effect, Screening
+from ..model.model import Model
+from .catalogue import catalogue as full_catalogue
+from .catalogue import get_effect
+from .fit import FitResult, fit_effects
+from .ledger import Ledger
 
 log = logging.getLogger(__name__)
 
@@ -259,10 +262,6 @@ def _fit_one(k: int):
 
 def _run(todo: list[int], workers: int | None, progress) -> dict:
     """Fit the candidates, in ``workers`` forked processes when > 1 (serial fallback)."""
-    import multiprocessing
-    import os
-    from concurrent.futures import ProcessPoolExecutor
-
     if workers is None:
         workers = int(os.environ.get("TBI_WORKERS", min(2, os.cpu_count() or 1)))
     results = {}
@@ -350,7 +349,7 @@ def diagnose(model: Model, passages, *, processing: Processing | None = None,
 
     Parameters
     ----------
-    model : the :class:`tbi.compare.Model`.
+    model : the :class:`tbi.model.Model`.
     passages : measured passages (or a prepared :class:`Dataset`); at least 2.
     processing : comparison settings.
     effects : the candidates (effects or catalogue names); default the whole catalogue.

@@ -19,10 +19,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
-from tbi.compare.compare import compare
-from tbi.compare.model import Model
-from tbi.compare.structure import Structure
-from tbi.errors import InputError
+from ..compare.compare import compare
+from ..errors import InputError
+from ..model.model import Model
+from ..model.structure import Structure
+from ..update import DIAGNOSED_EFFECTS, Variable, resolve_diagnosed_effect
 
 #: Design variables each resolvable effect is attributed to unless told otherwise: a uniform
 #: stiffness change in the decks' elastic modulus, a uniform added mass in their density
@@ -66,8 +67,6 @@ def resolve_in_fe(diagnosis, variables: Mapping[str, Sequence] | None = None, **
     The diagnosis' ledger gains one revision "FE update: …" with the rebuilt model's error, and
     ``diagnosis.model`` / ``diagnosis.final_comparison`` become the FE-updated ones.
     """
-    from tbi.update import DIAGNOSED_EFFECTS, Variable, resolve_diagnosed_effect
-
     model: Model = diagnosis.model
     if not model.is_fe:
         raise InputError("FE update needs a beam FE model (Model(structure=...)); this model is a mode file",

@@ -31,10 +31,10 @@ from typing import Sequence
 import numpy as np
 from scipy.optimize import least_squares
 
-from tbi.compare.align import analysis_mask
-from tbi.compare.compare import Dataset, evaluate
-from tbi.compare.model import AppliedEffect, Model
-from tbi.diagnose.effect import Effect, Parameter
+from ..compare.align import analysis_mask
+from ..compare.compare import Dataset, error_of, evaluate
+from ..model.effect import Effect, Parameter
+from ..model.model import AppliedEffect, Model
 
 log = logging.getLogger(__name__)
 
@@ -290,6 +290,4 @@ def _worst_passages(model: Model, data: Dataset, taus, speed_factors, n: int) ->
 
 
 def _pooled(model: Model, data: Dataset, taus, speed_factors=None) -> float:
-    from tbi.compare.compare import error_of
-
     return error_of(evaluate(model, data, taus=taus, coarse=False, speed_factors=speed_factors), data)

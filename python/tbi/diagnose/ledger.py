@@ -6,6 +6,8 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..compare.plots import ledger_plot
+
 
 @dataclass
 class Revision:
@@ -72,6 +74,4 @@ class Ledger:
 
     def plot(self, path: str | Path, *, overwrite: bool = False, title: str = "") -> Path:
         """Error / noise floor against revision (log scale), the noise floor at 1."""
-        from tbi.compare.plots import ledger_plot
-
         return ledger_plot(self, path, overwrite=overwrite, title=title)

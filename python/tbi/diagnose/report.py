@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tbi.compare.report import _clean, text_report as compare_text
+from ..compare import plots as pl
+from ..compare.report import _clean
+from ..compare.report import text_report as compare_text
 
 
 def _fmt_params(c) -> str:
@@ -67,8 +69,6 @@ def diagnosis_dict(diag) -> dict:
 
 def write_diagnosis_outputs(diag, out: str | Path, *, overwrite: bool = False, plots: bool = True) -> dict:
     """diagnose.json, ledger.json, report.md and plots (first and final comparison, ledger) in ``out``."""
-    from tbi.compare import plots as pl
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files = {"json": out / "diagnose.json", "ledger": out / "ledger.json", "report": out / "report.md"}

@@ -13,13 +13,13 @@ Example
 >>> modes = BeamModel(spans=(deck,)).solve(max_frequency_hz="en1991", damping=0.01)
 """
 
-from tbi.fe.assembly import Assembly, assemble
-from tbi.fe.mesh import Mesh, build_mesh
-from tbi.fe.model import (DEFAULT_ELEMENT_SIZE, DEFAULT_MIN_ELEMENTS_PER_SPAN, STANDARD_HALF_GAUGE,
-                          BeamModel, OutputPoint, PointMass, Span, Support, Track)
-from tbi.fe.modes import en1991_max_frequency_hz, solve_eigenproblem, solve_modes
-from tbi.fe.parameters import PARAMETER_FIELDS, get_parameter, parameter_names, with_parameters
-from tbi.fe.static import PointLoad, StaticDeflection, static_deflection
+from .assembly import Assembly, assemble
+from .mesh import Mesh, build_mesh
+from .model import (DEFAULT_ELEMENT_SIZE, DEFAULT_MIN_ELEMENTS_PER_SPAN, STANDARD_HALF_GAUGE, BeamModel, OutputPoint,
+                    PointMass, Span, Support, Track)
+from .modes import en1991_max_frequency_hz, solve_eigenproblem, solve_modes
+from .parameters import PARAMETER_FIELDS, get_parameter, parameter_names, with_parameters
+from .static import PointLoad, StaticDeflection, static_deflection
 
 __all__ = [
     "Assembly", "BeamModel", "DEFAULT_ELEMENT_SIZE", "DEFAULT_MIN_ELEMENTS_PER_SPAN", "Mesh",

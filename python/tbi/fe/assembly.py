@@ -20,11 +20,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.sparse as sp
 
-from tbi.fe import elements
-from tbi.fe.mesh import Mesh, build_mesh
+from . import elements
+from .mesh import Mesh, build_mesh
 
 if TYPE_CHECKING:
-    from tbi.fe.model import BeamModel
+    from .model import BeamModel
 
 #: DOFs per beam node and their offsets.
 DOFS_PER_NODE = 3

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from tbi.fe.model import BeamModel
+    from .model import BeamModel
 
 
 @dataclass(frozen=True)

@@ -17,11 +17,11 @@ import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence
 
-from tbi.errors import InputError
-from tbi.fe import assembly, modes, parameters, static
+from ..errors import InputError
+from . import assembly, modes, parameters, static
 
 if TYPE_CHECKING:
-    from tbi.io.modedata import ModeData
+    from ..io.modedata import ModeData
 
 #: Half the lateral distance between the two rails of a standard-gauge track [m].
 STANDARD_HALF_GAUGE = 0.7175

@@ -19,13 +19,13 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
-from tbi.errors import InputError
-from tbi.fe.output import build_layout
-from tbi.io.modedata import ModeData
+from ..errors import InputError
+from ..io.modedata import ModeData
+from .output import build_layout
 
 if TYPE_CHECKING:
-    from tbi.fe.assembly import Assembly
-    from tbi.fe.model import BeamModel
+    from .assembly import Assembly
+    from .model import BeamModel
 
 logger = logging.getLogger(__name__)
 

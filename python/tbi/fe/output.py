@@ -27,12 +27,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.sparse as sp
 
-from tbi.fe.assembly import DOFS_PER_NODE, THETA_X, THETA_Y, W
-from tbi.io.modedata import NodeSet
+from ..io.modedata import NodeSet
+from .assembly import DOFS_PER_NODE, THETA_X, THETA_Y, W
 
 if TYPE_CHECKING:
-    from tbi.fe.mesh import Mesh
-    from tbi.fe.model import BeamModel
+    from .mesh import Mesh
+    from .model import BeamModel
 
 #: Components produced for every output node, in ModeData order.
 OUTPUT_COMPONENTS = ("uz", "rx", "ry")

@@ -22,10 +22,10 @@ import dataclasses
 import re
 from typing import TYPE_CHECKING, Mapping
 
-from tbi.errors import InputError
+from ..errors import InputError
 
 if TYPE_CHECKING:
-    from tbi.fe.model import BeamModel
+    from .model import BeamModel
 
 #: collection name in parameter names -> (BeamModel attribute, numeric fields).
 PARAMETER_FIELDS: dict[str, tuple[str, tuple[str, ...]]] = {

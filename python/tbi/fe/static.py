@@ -16,14 +16,14 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from tbi.errors import InputError
-from tbi.fe import elements
-from tbi.fe.assembly import DOFS_PER_NODE, THETA_X, THETA_Y, W
-from tbi.fe.output import build_layout
-from tbi.io.modedata import NodeSet
+from ..errors import InputError
+from ..io.modedata import NodeSet
+from . import elements
+from .assembly import DOFS_PER_NODE, THETA_X, THETA_Y, W
+from .output import build_layout
 
 if TYPE_CHECKING:
-    from tbi.fe.model import BeamModel
+    from .model import BeamModel
 
 
 @dataclass(frozen=True)

@@ -10,26 +10,11 @@ along axis 0 as in :class:`tbi.PassageResult`; each function returns a frozen da
 - :func:`dynamic_amplification` — DAF and impact factor μ = Y_d/Y_p − 1 (seed 004 §3.4).
 """
 
-from tbi.indices.comfort import NOT_ACCEPTABLE, CarBodyComfort, car_body_comfort, comfort_level
-from tbi.indices.impact import DynamicAmplification, dynamic_amplification
-from tbi.indices.sperling import (
-    COMFORT_SCALE,
-    NOT_QUALIFIED,
-    QUALITY_SCALE,
-    STABILITY_GRADES,
-    SperlingIndex,
-    running_stability_grade,
-    sperling_harmonic,
-    sperling_index,
-    sperling_weighting,
-)
-from tbi.indices.wheel_unloading import (
-    EXCEEDED,
-    UNLOADING_LIMITS,
-    WheelUnloading,
-    unloading_verdict,
-    wheel_unloading,
-)
+from .comfort import NOT_ACCEPTABLE, CarBodyComfort, car_body_comfort, comfort_level
+from .impact import DynamicAmplification, dynamic_amplification
+from .sperling import (COMFORT_SCALE, NOT_QUALIFIED, QUALITY_SCALE, STABILITY_GRADES, SperlingIndex,
+                       running_stability_grade, sperling_harmonic, sperling_index, sperling_weighting)
+from .wheel_unloading import EXCEEDED, UNLOADING_LIMITS, WheelUnloading, unloading_verdict, wheel_unloading
 
 __all__ = [
     "COMFORT_SCALE", "EXCEEDED", "NOT_ACCEPTABLE", "NOT_QUALIFIED", "QUALITY_SCALE",

@@ -6,8 +6,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from tbi.errors import InputError
-from tbi.signal import lowpass
+from ..errors import InputError
+from ..signal import lowpass
 
 
 def time_series(value, name: str) -> np.ndarray:

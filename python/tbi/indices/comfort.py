@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tbi.codes import COMFORT_LEVELS
-from tbi.errors import InputError
-from tbi.indices import _checks
+from ..codes import COMFORT_LEVELS
+from ..errors import InputError
+from . import _checks
 
 #: Label of a peak above the most lenient level of Table A2.9.
 NOT_ACCEPTABLE = "not acceptable"

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tbi.errors import InputError
-from tbi.indices import _checks
+from ..errors import InputError
+from . import _checks
 
 
 @dataclass(frozen=True)

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import fft as _fft
 
-from tbi.errors import InputError
-from tbi.indices import _checks
+from ..errors import InputError
+from . import _checks
 
 #: The seed's formula takes the acceleration in cm/s².
 CM_PER_M = 100.0

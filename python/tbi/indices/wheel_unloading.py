@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tbi.errors import InputError
-from tbi.indices import _checks
+from ..errors import InputError
+from . import _checks
 
 #: Limits of seed 001 Eq. 17 on ΔP/P̄, strictest first (label → limit).
 UNLOADING_LIMITS = {"increased safety margin": 0.60, "eligible": 0.65}

@@ -13,12 +13,12 @@ direction and the approximate time its first axle enters the bridge). Files:
 >>> passages = load_passages("examples/diagnosis/measured")      # doctest: +SKIP
 """
 
-from tbi.measure.gaps import Gap, find_gaps, nan_runs
-from tbi.measure.hdf5 import read_hdf5, write_hdf5
-from tbi.measure.load import load_passages
-from tbi.measure.passage import Passage, Sensor, TrainInfo
-from tbi.measure.sidecar import read_passage, sidecar_text, write_passage
-from tbi.measure.units import QUANTITIES, STANDARD_GRAVITY, si_unit, to_si_factor
+from .gaps import Gap, find_gaps, nan_runs
+from .hdf5 import read_hdf5, write_hdf5
+from .load import load_passages
+from .passage import Passage, Sensor, TrainInfo
+from .sidecar import read_passage, sidecar_text, write_passage
+from .units import QUANTITIES, STANDARD_GRAVITY, si_unit, to_si_factor
 
 __all__ = ["Gap", "Passage", "QUANTITIES", "STANDARD_GRAVITY", "Sensor", "TrainInfo", "find_gaps",
            "load_passages", "nan_runs", "read_hdf5", "read_passage", "si_unit", "sidecar_text",

@@ -23,7 +23,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tbi.errors import InputError
+from ..errors import InputError
 
 #: Names recognised as the time column when the sidecar does not name one.
 TIME_COLUMN_NAMES = ("t_s", "time_s", "time", "t")

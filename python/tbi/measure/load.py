@@ -8,10 +8,10 @@ import re
 from pathlib import Path
 from typing import Iterable
 
-from tbi.errors import InputError
-from tbi.measure.hdf5 import read_hdf5
-from tbi.measure.passage import Passage
-from tbi.measure.sidecar import FORMAT, read_passage
+from ..errors import InputError
+from .hdf5 import read_hdf5
+from .passage import Passage
+from .sidecar import FORMAT, read_passage
 
 log = logging.getLogger(__name__)
 

@@ -16,8 +16,8 @@ from typing import Sequence
 
 import numpy as np
 
-from tbi.measure.gaps import Gap, find_gaps
-from tbi.measure.units import DIRECTIONS, QUANTITIES, direction_sign
+from .gaps import Gap, find_gaps
+from .units import DIRECTIONS, QUANTITIES, direction_sign
 
 
 @dataclass(frozen=True)

@@ -41,10 +41,10 @@ from pathlib import Path
 import numpy as np
 
 from .._files.toml import TomlFile, dumps
-from tbi.measure.csv_data import read_csv_channels, write_csv_channels
-from tbi.measure.passage import Passage, Sensor, TrainInfo
-from tbi.measure.units import DIRECTIONS, QUANTITIES, direction_sign, to_si_factor
-from tbi.measure.uff58 import read_uff_channels, write_uff_channels
+from .csv_data import read_csv_channels, write_csv_channels
+from .passage import Passage, Sensor, TrainInfo
+from .uff58 import read_uff_channels, write_uff_channels
+from .units import DIRECTIONS, QUANTITIES, direction_sign, to_si_factor
 
 log = logging.getLogger(__name__)
 

@@ -18,7 +18,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tbi.errors import InputError
+from ..errors import InputError
 
 #: Relative agreement required between the record's Δt and 1/fs_hz (6 significant digits).
 DT_TOLERANCE = 1e-5

@@ -27,11 +27,14 @@ from typing import Sequence
 
 import numpy as np
 
-from tbi.compare.model import Model
-from tbi.compare.model_file import write_model
-from tbi.measure.passage import Passage, Sensor, TrainInfo
-from tbi.measure.sidecar import write_passage
-from tbi.synth.sensor_response import ACCELEROMETER, DISPLACEMENT_TRANSDUCER, SensorChain
+from ..diagnose.catalogue import get_effect
+from ..diagnose.effects.added_mass import AddedMass
+from ..diagnose.effects.load_distribution import LoadDistribution
+from ..measure.passage import Passage, Sensor, TrainInfo
+from ..measure.sidecar import write_passage
+from ..model.file import write_model
+from ..model.model import Model
+from .sensor_response import ACCELEROMETER, DISPLACEMENT_TRANSDUCER, SensorChain
 
 log = logging.getLogger(__name__)
 
@@ -123,10 +126,6 @@ class Campaign:
 
 def _truth_fidelity(name: str):
     """Catalogue effect at truth fidelity (finer discretisation where it has one)."""
-    from tbi.diagnose.catalogue import get_effect
-    from tbi.diagnose.effects.added_mass import AddedMass
-    from tbi.diagnose.effects.load_distribution import LoadDistribution
-
     if name == "load_distribution":
         return LoadDistribution(points_per_sleeper=9)
     if name == "added_mass":

@@ -13,11 +13,11 @@ import math
 
 import numpy as np
 
-from tbi.compare.model import Model
-from tbi.fe import BeamModel, Span, Support, Track
-from tbi.measure.passage import Sensor
-from tbi.synth.generator import Campaign, HiddenEffect, PassageSpec
-from tbi.track import Irregularity
+from ..fe import BeamModel, Span, Support, Track
+from ..measure.passage import Sensor
+from ..model.model import Model
+from ..track import Irregularity
+from .generator import Campaign, HiddenEffect, PassageSpec
 
 SPAN_M = 20.0
 MASS_PER_M = 12_000.0            # kg/m, deck + ballast

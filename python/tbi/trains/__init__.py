@@ -8,11 +8,11 @@ user train files.
 50
 """
 
-from tbi.trains.axle_train import AxleTrain, from_axles
-from tbi.trains.catalogue import catalogue, get, metro_type_a, renfe_s100, renfe_s102
-from tbi.trains.hslm import hslm_a
-from tbi.trains.train_file import load_train, parse_train, save_train, train_to_toml
-from tbi.trains.vbi_train import VbiTrain, load_vbi_train
+from .axle_train import AxleTrain, from_axles
+from .catalogue import catalogue, get, metro_type_a, renfe_s100, renfe_s102
+from .hslm import hslm_a
+from .train_file import load_train, parse_train, save_train, train_to_toml
+from .vbi_train import VbiTrain, load_vbi_train
 
 __all__ = [
     "AxleTrain",

@@ -10,11 +10,11 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable
 
-from tbi.trains.axle_train import AxleTrain
-from tbi.trains.data_files import read_data_file
-from tbi.trains.hslm import hslm_a
-from tbi.trains.models import check_model
-from tbi.trains.train_file import parse_train
+from .axle_train import AxleTrain
+from .data_files import read_data_file
+from .hslm import hslm_a
+from .models import check_model
+from .train_file import parse_train
 
 
 @functools.lru_cache(maxsize=None)
@@ -25,7 +25,7 @@ def _packaged_train(filename: str) -> AxleTrain:
 
 
 def _vbi(name: str):
-    from tbi.trains.vbi_train import vbi_catalogue_train
+    from .vbi_train import vbi_catalogue_train
 
     return vbi_catalogue_train(name)
 

@@ -15,12 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
 from .._files.toml import TomlFile
-from tbi.errors import TrainFileError
-from tbi.trains.axle_train import AxleTrain
-from tbi.trains.data_files import read_data_file
-from tbi.trains.models import check_model
+from ..errors import TrainFileError
+from .axle_train import AxleTrain
+from .data_files import read_data_file
+from .models import check_model
 
 _DATA_FILE = "hslm_a.toml"
 
@@ -207,7 +206,7 @@ def hslm_a(n: int, *, model: str = "tlm"):
     """
     index = _check_index(n)
     if check_model(model) == "vbi":
-        from tbi.trains.vbi_train import vbi_catalogue_train
+        from .vbi_train import vbi_catalogue_train
 
         return vbi_catalogue_train(f"HSLM-A{index}")
     source, layout, table = _load_table()

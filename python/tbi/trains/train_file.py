@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from .._files.toml import TomlFile, dumps
-from tbi.errors import TrainFileError
-from tbi.trains.axle_train import EQUAL_RAIL_SHARE, AxleTrain, find_axle_problem
+from ..errors import TrainFileError
+from .axle_train import EQUAL_RAIL_SHARE, AxleTrain, find_axle_problem
 
 #: Version of the train-file layout written by :func:`train_to_toml` and accepted on read.
 FORMAT_VERSION = 1

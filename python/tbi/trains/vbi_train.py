@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tbi import _core
-from tbi.trains.data_files import read_data_file
+from .. import _core
+from .data_files import read_data_file
 
 #: The shipped VBI data files, by TLM catalogue name.
 SHIPPED: dict[str, str] = {
@@ -160,7 +160,7 @@ class VbiTrain:
 
     def as_axle_train(self):
         """The same train as moving axle loads (an :class:`~tbi.trains.AxleTrain`)."""
-        from tbi.trains.axle_train import AxleTrain
+        from .axle_train import AxleTrain
 
         return AxleTrain(name=self.name, axle_positions_m=self.axle_positions_m, axle_loads_n=self.axle_loads_n,
                          source=f"static axle loads of the VBI model ({self.source})")

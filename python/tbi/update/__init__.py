@@ -14,20 +14,19 @@ Example
 >>> print(result.summary()); result.model.solve(max_frequency_hz="en1991")
 """
 
-from tbi.update.correlation import mac_matrix, pair_modes
-from tbi.update.effects import (DIAGNOSED_EFFECTS, default_sensors, effect_targets, resolve_diagnosed_effect,
-                                resolve_effect)
-from tbi.update.measured import MeasuredModes, Sensor
-from tbi.update.measured_file import read_measured_modes, read_measured_uff, write_measured_modes
-from tbi.update.model_file import ModelFile, load_model_file, write_model_file
-from tbi.update.problem import Evaluation, UpdateProblem
-from tbi.update.result import IterationRecord, UpdateResult
-from tbi.update.scipy_method import ScipyOptions
-from tbi.update.seed_method import SeedOptions
-from tbi.update.sensitivity import Sensitivity, eigenvalue_sensitivities
-from tbi.update.settings import UpdateSettings
-from tbi.update.update import update_model
-from tbi.update.variables import DesignSpace, Variable
+from .correlation import mac_matrix, pair_modes
+from .effects import DIAGNOSED_EFFECTS, default_sensors, effect_targets, resolve_diagnosed_effect, resolve_effect
+from .measured import MeasuredModes, Sensor
+from .measured_file import read_measured_modes, read_measured_uff, write_measured_modes
+from .model_file import ModelFile, load_model_file, write_model_file
+from .problem import Evaluation, UpdateProblem
+from .result import IterationRecord, UpdateResult
+from .scipy_method import ScipyOptions
+from .seed_method import SeedOptions
+from .sensitivity import Sensitivity, eigenvalue_sensitivities
+from .settings import UpdateSettings
+from .update import update_model
+from .variables import DesignSpace, Variable
 
 __all__ = [
     "DIAGNOSED_EFFECTS", "DesignSpace", "Evaluation", "IterationRecord", "MeasuredModes", "ModelFile", "ScipyOptions", "SeedOptions",

@@ -17,16 +17,16 @@ from typing import Literal, Sequence
 
 import numpy as np
 
-from tbi.errors import InputError
-from tbi.fe import BeamModel
-from tbi.update.measured import MeasuredModes, Sensor
-from tbi.update.problem import SENSOR_SET, evaluation_model, node_rows
-from tbi.update.result import UpdateResult
-from tbi.update.scipy_method import ScipyOptions
-from tbi.update.seed_method import SeedOptions
-from tbi.update.settings import UpdateSettings
-from tbi.update.update import update_model
-from tbi.update.variables import Variable
+from ..errors import InputError
+from ..fe import BeamModel
+from .measured import MeasuredModes, Sensor
+from .problem import SENSOR_SET, evaluation_model, node_rows
+from .result import UpdateResult
+from .scipy_method import ScipyOptions
+from .seed_method import SeedOptions
+from .settings import UpdateSettings
+from .update import update_model
+from .variables import Variable
 
 #: Default sensor grid of an effect: this many points per span, on both sides of the axis.
 _POINTS_PER_SPAN = 8

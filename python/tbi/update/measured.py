@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from tbi.errors import InputError
+from ..errors import InputError
 
 if TYPE_CHECKING:
-    from tbi.io.modedata import ModeData
+    from ..io.modedata import ModeData
 
 
 @dataclass(frozen=True)

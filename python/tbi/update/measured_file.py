@@ -34,9 +34,9 @@ from typing import Sequence
 
 import numpy as np
 
-from tbi.errors import InputError, ModeFileError
 from .._files.toml import TomlFile, dumps
-from tbi.update.measured import MeasuredModes, Sensor
+from ..errors import InputError, ModeFileError
+from .measured import MeasuredModes, Sensor
 
 #: Layout version written by :func:`write_measured_modes` and accepted by the reader.
 FORMAT = "tbi.measured-modes/1"
@@ -271,7 +271,7 @@ def read_measured_uff(path: str | Path, *, units: str = "SI", node_ids: Sequence
     55 vectors are mass-normalised (modal_m given), so that ``modal_mass = 1`` is recorded —
     otherwise the shapes are taken as unscaled (a 55 with ``modal_m = 0`` is accepted).
     """
-    from tbi.io.uff import read_uff
+    from ..io.uff import read_uff
 
     modes = read_uff(path, units=units, missing_modal_mass="assume-normalised")
     if "uz" not in modes.shapes:

@@ -63,11 +63,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tbi.errors import InputError
-from tbi.fe import BeamModel, OutputPoint, PointMass, Span, Support, Track
 from .._files.toml import TomlFile, dumps
-from tbi.update.settings import UpdateSettings
-from tbi.update.variables import DesignSpace, Variable
+from ..errors import InputError
+from ..fe import BeamModel, OutputPoint, PointMass, Span, Support, Track
+from .settings import UpdateSettings
+from .variables import DesignSpace, Variable
 
 #: Layout version written by :func:`write_model_file` and accepted by :func:`load_model_file`.
 FORMAT = "tbi.beam-model/1"

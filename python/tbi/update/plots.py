@@ -8,7 +8,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tbi.update.result import UpdateResult
+from .result import UpdateResult
 
 
 def _pyplot():

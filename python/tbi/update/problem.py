@@ -23,13 +23,13 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from tbi.errors import InputError
-from tbi.fe import BeamModel, OutputPoint, assemble, solve_eigenproblem
-from tbi.fe.output import build_layout
-from tbi.update.correlation import mac_matrix, pair_modes, scale_factor
-from tbi.update.measured import MeasuredModes
-from tbi.update.settings import UpdateSettings
-from tbi.update.variables import DesignSpace, Variable
+from ..errors import InputError
+from ..fe import BeamModel, OutputPoint, assemble, solve_eigenproblem
+from ..fe.output import build_layout
+from .correlation import mac_matrix, pair_modes, scale_factor
+from .measured import MeasuredModes
+from .settings import UpdateSettings
+from .variables import DesignSpace, Variable
 
 logger = logging.getLogger(__name__)
 

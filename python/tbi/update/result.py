@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from tbi.fe import BeamModel
-    from tbi.update.problem import Evaluation
+    from ..fe import BeamModel
+    from .problem import Evaluation
 
 
 @dataclass(frozen=True)

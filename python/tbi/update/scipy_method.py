@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from tbi.errors import InputError
-from tbi.update.problem import UpdateProblem
-from tbi.update.result import IterationRecord, OptimiserRun
+from ..errors import InputError
+from .problem import UpdateProblem
+from .result import IterationRecord, OptimiserRun
 
 
 @dataclass(frozen=True)

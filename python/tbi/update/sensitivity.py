@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tbi.fe import assemble
-from tbi.update.problem import lowest_modes
-from tbi.update.variables import DesignSpace
+from ..fe import assemble
+from .problem import lowest_modes
+from .variables import DesignSpace
 
 #: Relative step of the central difference of the assembled matrices (exact for K, M linear
 #: or quadratic in x; the step only has to be far above round-off).

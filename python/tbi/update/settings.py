@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tbi.errors import InputError
+from ..errors import InputError
 
 
 @dataclass(frozen=True)

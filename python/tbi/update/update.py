@@ -7,15 +7,15 @@ from typing import Literal, Sequence
 
 import numpy as np
 
-from tbi.errors import InputError
-from tbi.fe import BeamModel
-from tbi.update.measured import MeasuredModes
-from tbi.update.problem import UpdateProblem
-from tbi.update.result import UpdateResult
-from tbi.update.scipy_method import ScipyOptions, minimise_scipy
-from tbi.update.seed_method import SeedOptions, minimise_seed
-from tbi.update.settings import UpdateSettings
-from tbi.update.variables import DesignSpace, Variable
+from ..errors import InputError
+from ..fe import BeamModel
+from .measured import MeasuredModes
+from .problem import UpdateProblem
+from .result import UpdateResult
+from .scipy_method import ScipyOptions, minimise_scipy
+from .seed_method import SeedOptions, minimise_seed
+from .settings import UpdateSettings
+from .variables import DesignSpace, Variable
 
 logger = logging.getLogger(__name__)
 

@@ -34,10 +34,10 @@ from typing import TYPE_CHECKING, Literal, Sequence
 
 import numpy as np
 
-from tbi.errors import InputError
+from ..errors import InputError
 
 if TYPE_CHECKING:
-    from tbi.fe import BeamModel
+    from ..fe import BeamModel
 
 #: Parameters a design variable may change (they leave the mesh unchanged).
 UPDATABLE_FIELDS: dict[str, tuple[str, ...]] = {

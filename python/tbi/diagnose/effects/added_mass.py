@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from tbi.diagnose.effect import Effect, Parameter, Screening
+from ...model.effect import Effect, Parameter, Screening
 
 
 class AddedMass(Effect):

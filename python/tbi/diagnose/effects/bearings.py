@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from tbi.diagnose.effect import Effect, Parameter, Screening
+from ...model.effect import Effect, Parameter, Screening
 
 
 class ElasticBearings(Effect):

@@ -6,8 +6,8 @@ import dataclasses
 
 import numpy as np
 
-from tbi.diagnose.effect import Effect, Parameter, Screening
-from tbi.io.modedata import ModeData
+from ...io.modedata import ModeData
+from ...model.effect import Effect, Parameter, Screening
 
 
 def _rail_sets(modes: ModeData, track: str | None) -> tuple[str, str]:

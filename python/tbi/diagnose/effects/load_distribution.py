@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tbi.diagnose.effect import Effect, Parameter, Screening
+from ...model.effect import Effect, Parameter, Screening
 
 
 @dataclass(frozen=True)

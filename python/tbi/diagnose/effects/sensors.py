@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tbi.diagnose.effect import Effect, Parameter, Screening
+from ...model.effect import Effect, Parameter, Screening
 
 
 class _PerSensor(Effect):

@@ -6,8 +6,8 @@ import dataclasses
 
 import numpy as np
 
-from tbi.compare.structure import JointSpring
-from tbi.diagnose.effect import Effect, Parameter, Screening
+from ...model.effect import Effect, Parameter, Screening
+from ...model.structure import JointSpring
 
 
 def _ei_over_l(model) -> float:
@@ -21,7 +21,7 @@ class SpanCoupling(Effect):
     Continuous rails and ballast carry moment across the joint, so the decks do not vibrate
     independently: the mode in which neighbouring decks bend in phase (opposite end rotations)
     stiffens, the one in antiphase does not, and a measured peak splits in two. FE level: a spring
-    k_rot [N·m/rad] on (θy_a − θy_b) at each joint (:class:`tbi.compare.JointSpring`); re-solved, cached.
+    k_rot [N·m/rad] on (θy_a − θy_b) at each joint (:class:`tbi.model.JointSpring`); re-solved, cached.
     Fitted on a log scale between 1e-5 (no measurable effect) and 100 × EI/L of the spans.
     """
 

@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from tbi.diagnose.effect import Effect, Parameter, Screening
+from ...model.effect import Effect, Parameter, Screening
 
 
 class FrequencyScale(Effect):

@@ -21,13 +21,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from tbi.diagnose.effect import Effect, Parameter, Screening
+from ...model.effect import Effect, Parameter, Screening
+from ...simulate import simulate
+from ...trains.vbi_train import VbiTrain, vbi_catalogue_train
 
 
 def vbi_unavailable_reason() -> str | None:
     """None if ``tbi.simulate`` can run ``model="vbi"``, else why not."""
-    from tbi.simulate import simulate
-
     if "model" not in inspect.signature(simulate).parameters:
         return "VBI engine not available (tbi.simulate has no model='vbi')"
     return None
@@ -44,8 +44,6 @@ def _vbi_options(options: dict) -> dict:
 @lru_cache(maxsize=64)
 def _scaled_train(name: str, scale: float):
     """The shipped VBI train of ``name`` with every suspension stiffness × ``scale`` (cached)."""
-    from tbi.trains.vbi_train import VbiTrain, vbi_catalogue_train
-
     base = vbi_catalogue_train(name)
     if scale == 1.0:
         return base

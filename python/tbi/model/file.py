@@ -53,11 +53,15 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from tbi.compare.model import Model
-from tbi.compare.structure import JointSpring, Structure
-from tbi.errors import InputError
-from tbi.fe import BeamModel, PointMass, Span, Support, Track
+from .. import io as tbi_io
+from .. import trains as tr
 from .._files.toml import TomlFile, dumps
+from ..errors import InputError
+from ..fe import BeamModel, PointMass, Span, Support, Track
+from ..track import SPECTRA, Irregularity
+from ..update.model_file import load_model_file
+from .model import Model
+from .structure import JointSpring, Structure
 
 FORMAT = "tbi.model/1"
 #: The beam-model file of tbi.update (docs/updating.md), accepted as a model and in [structure] file.
@@ -139,8 +143,6 @@ def read_model(path: str | Path) -> Model:
 
 def _track_irregularity(f: TomlFile, t: dict):
     """[track] profile = "file.csv" | irregularity = "<spectrum>" (seed, band_m); amplitude."""
-    from tbi.track import SPECTRA, Irregularity
-
     if not t:
         return None
     f.check_keys(t, _TRACK_TABLE, table="track")
@@ -191,8 +193,6 @@ def _track_table(irr) -> dict | None:
 
 
 def _beam_model_file(path: Path):
-    from tbi.update.model_file import load_model_file
-
     return load_model_file(path)
 
 
@@ -285,8 +285,6 @@ def _build(f: TomlFile, cls, kw: dict, table: str, index: int):
 
 
 def _modes(f: TomlFile, m: dict):
-    from tbi import io as tbi_io
-
     path = (f.path.parent / f.get_string(m, "file", table="modes")).resolve()
     fmt = f.get_string(m, "format", table="modes", default="auto")
     options = {k: v for k, v in m.items() if k not in ("file", "format")}
@@ -297,14 +295,10 @@ def _modes(f: TomlFile, m: dict):
 
 
 def _catalogue_names() -> list[str]:
-    from tbi import trains as tr
-
     return tr.catalogue()
 
 
 def _train(f: TomlFile, key: str, value: str):
-    from tbi import trains as tr
-
     if value in tr.catalogue():
         return tr.get(value)
     path = (f.path.parent / value).resolve()

@@ -10,18 +10,18 @@ An effect is a model extension with a few bounded parameters. It says
   ========================  =================================================  ===============
   hook                      object                                             cost per change
   ========================  =================================================  ===============
-  ``modify_structure``      :class:`tbi.compare.Structure` (BeamModel+springs)  FE re-solve (cached)
+  ``modify_structure``      :class:`tbi.model.Structure` (BeamModel+springs)    FE re-solve (cached)
   ``modify_modes``          :class:`tbi.io.ModeData`                           rebuild the Bridge
   ``modify_bridge``         :class:`tbi.Bridge` (with_damping, ...)             none (shared core)
   ``modify_train``          the train (``axle_positions_m``, ``axle_loads_n``)  none
   ``modify_simulation``     the keyword options of ``tbi.simulate``            none
-  ``modify_response``       :class:`tbi.compare.ModelResponse` (gain, delay)   no re-simulation
+  ``modify_response``       :class:`tbi.model.ModelResponse` (gain, delay)     no re-simulation
   ``modify_static``         the residual flexibility (pseudo-mode ModeData)    rebuild a Bridge
   ========================  =================================================  ===============
 
   ``modify_static`` matters only for effects that change the modes *without* changing the FE
   structure (mode- or bridge-level): it must change the static correction of the omitted modes
-  (:mod:`tbi.compare.static_correction`) consistently — e.g. a frequency scale s divides it by s²,
+  (:mod:`tbi.model.static`) consistently — e.g. a frequency scale s divides it by s²,
   a moved track moves its rails. Structure-level effects get a recomputed correction for free.
 
 * what residual it predicts (:attr:`Effect.signature`, and :meth:`Effect.screen`, which reads the
@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Mapping
 
 if TYPE_CHECKING:  # pragma: no cover
-    from tbi.compare.model import Model
-    from tbi.measure.passage import Passage
+    from ..measure.passage import Passage
+    from .model import Model
 
 #: The hooks in pipeline order.
 HOOKS = ("modify_structure", "modify_modes", "modify_bridge", "modify_train", "modify_simulation",
@@ -201,7 +201,7 @@ class Effect:
 
     # -------------------------------------------------------------- evidence
     def screen(self, evidence) -> Screening | None:
-        """Match the comparison's evidence (:class:`tbi.diagnose.evidence.Evidence`) to the signature."""
+        """Match the comparison's evidence (:class:`tbi.compare.evidence.Evidence`) to the signature."""
         return None
 
     def describe(self, params: Mapping[str, float]) -> str:
@@ -211,3 +211,21 @@ class Effect:
 
     def __repr__(self) -> str:
         return f"<effect {self.name}: {self.title}>"
+
+
+@dataclass(frozen=True)
+class AppliedEffect:
+    """An effect with its parameter values, as applied to a model."""
+
+    effect: Effect
+    params: Mapping[str, float]
+
+    @property
+    def name(self) -> str:
+        return self.effect.name
+
+    def key(self) -> tuple:
+        return (self.effect.name, tuple(sorted((k, float(v)) for k, v in self.params.items())))
+
+    def describe(self) -> str:
+        return self.effect.describe(self.params)

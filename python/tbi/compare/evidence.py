@@ -1,7 +1,7 @@
 """Signatures of a residual, read from a comparison, for screening the candidate effects.
 
 Every number here is computed from the aligned, filtered measured and model signals of a
-:class:`tbi.compare.Comparison`; the effects' :meth:`~tbi.diagnose.Effect.screen` methods turn
+:class:`tbi.compare.Comparison`; the effects' :meth:`~tbi.model.Effect.screen` methods turn
 them into words and a match score. Spectra are pooled (summed power) over passages and sensors.
 
 * ``peak_ratios``: for each excited model mode in the band, the measured free-decay spectral peak
@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal as sg
 
-from tbi.compare.metrics import window_masks
+from .metrics import window_masks
 
 #: A measured peak counts as "near" a model mode within this relative distance.
 PEAK_SEARCH = 0.15

@@ -22,11 +22,11 @@ import numpy as np
 import scipy.sparse.linalg as spla
 from scipy.signal import fftconvolve
 
-from tbi.compare.structure import Structure
-from tbi.fe import elements
-from tbi.fe.assembly import DOFS_PER_NODE, THETA_X, THETA_Y, W
-from tbi.fe.output import build_layout
-from tbi.io.modedata import ModeData
+from ..fe import elements
+from ..fe.assembly import DOFS_PER_NODE, THETA_X, THETA_Y, W
+from ..fe.output import build_layout
+from ..io.modedata import ModeData
+from .structure import Structure
 
 
 def unit_loads(structure: Structure, mesh, points: list[tuple[float, float]]) -> np.ndarray:

@@ -13,14 +13,16 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
-from tbi.errors import InputError
-from tbi.fe import BeamModel
-from tbi.fe.assembly import DOFS_PER_NODE, THETA_Y, W, Assembly
-from tbi.fe.modes import fix_signs, solve_eigenproblem
-from tbi.fe.output import build_layout
-from tbi.io.modedata import ModeData
+from ..errors import InputError
+from ..fe import BeamModel
+from ..fe.assembly import DOFS_PER_NODE, THETA_Y, Assembly, W, assemble
+from ..fe.modes import fix_signs, solve_eigenproblem
+from ..fe.output import build_layout
+from ..io.modedata import ModeData
 
 
 @dataclass(frozen=True)
@@ -47,7 +49,7 @@ class JointSpring:
 
 @dataclass(frozen=True)
 class Structure:
-    """What a :class:`tbi.compare.Model` solves: a BeamModel and joint springs."""
+    """What a :class:`tbi.model.Model` solves: a BeamModel and joint springs."""
 
     beam: BeamModel
     joint_springs: tuple[JointSpring, ...] = ()
@@ -86,7 +88,7 @@ class Structure:
     def solve(self, *, max_frequency_hz: float) -> ModeData:
         """Mass-normalised modes up to ``max_frequency_hz`` [Hz] (tbi.fe + the joint springs).
 
-        No damping is stored: the :class:`~tbi.compare.Model` gives it to the Bridge.
+        No damping is stored: the :class:`~tbi.model.Model` gives it to the Bridge.
         """
         if not any(s.k_rot > 0 or s.k_vert > 0 for s in self.joint_springs):
             return self.beam.solve(max_frequency_hz=max_frequency_hz)
@@ -136,11 +138,6 @@ class SpringFamily:
     """
 
     def __init__(self, base: Structure, max_frequency_hz: float, n_basis: int) -> None:
-        import scipy.linalg as sla
-        import scipy.sparse.linalg as spla
-
-        from tbi.fe.assembly import assemble
-
         beam = spring_signature(base)[0]
         self.signature = spring_signature(base)
         self.max_frequency_hz = float(max_frequency_hz)
@@ -195,8 +192,6 @@ class SpringFamily:
         return spring_signature(structure) == self.signature
 
     def solve(self, structure: Structure) -> ModeData:
-        import scipy.linalg as sla
-
         if not self.accepts(structure):
             raise ValueError("SpringFamily.solve: the structure differs in more than spring stiffnesses")
         k, rigid = [], []

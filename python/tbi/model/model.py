@@ -17,21 +17,25 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
+from scipy import signal as sg
 
-from tbi.bridge import Bridge, Track
-from tbi.codes import mode_cutoff_hz
-from tbi.compare.sensors import mirrored, mode_descriptions, sensor_shapes, unsimulated_reason
-from tbi.compare.static_correction import (RailTable, differentiate, residual_displacement,
-                                           residual_displacement_forces, residual_flexibility)
-from tbi.compare.interpolate import UniformCubic
-from tbi.compare.structure import SpringFamily, Structure
-from tbi.errors import InputError
-from tbi.fe import BeamModel
-from tbi.io.modedata import ModeData
-from tbi.measure.passage import Passage
+from .. import trains as train_catalogue
+from ..bridge import Bridge, Track
+from ..codes import mode_cutoff_hz
+from ..errors import InputError
+from ..fe import BeamModel
+from ..io.modedata import ModeData
+from ..measure.passage import Passage
+from ..simulate import simulate
+from .effect import AppliedEffect, EffectContext
+from .interpolate import UniformCubic
+from .registry import get_effect
+from .sensors import mirrored, mode_descriptions, sensor_shapes, unsimulated_reason
+from .static import RailTable, differentiate, residual_displacement, residual_displacement_forces, residual_flexibility
+from .structure import SpringFamily, Structure
 
 if TYPE_CHECKING:
-    from tbi.track import Irregularity
+    from ..track import Irregularity
 
 log = logging.getLogger(__name__)
 
@@ -43,24 +47,6 @@ LEAD_S = 0.05
 DEFAULT_MODE_FACTOR = 2.0
 #: Default time step [s]: 1 ms, or half the measured sample interval if that is smaller.
 DEFAULT_DT = 1e-3
-
-
-@dataclass(frozen=True)
-class AppliedEffect:
-    """An effect with its parameter values, as applied to a model."""
-
-    effect: Any  # tbi.diagnose.effect.Effect
-    params: Mapping[str, float]
-
-    @property
-    def name(self) -> str:
-        return self.effect.name
-
-    def key(self) -> tuple:
-        return (self.effect.name, tuple(sorted((k, float(v)) for k, v in self.params.items())))
-
-    def describe(self) -> str:
-        return self.effect.describe(self.params)
 
 
 @dataclass
@@ -182,7 +168,7 @@ class Model:
         (bearings, joint springs) by Rayleigh–Ritz (:class:`SpringFamily`, error < 1e-5 in the
         frequencies) instead of a full eigensolve.
     static_correction : add the quasi-static response of the omitted modes at the sensors
-        (FE models only; :mod:`tbi.compare.static_correction`).
+        (FE models only; :mod:`tbi.model.static`).
     track_irregularity : the track's vertical profile (a :class:`tbi.track.Irregularity`: a
         measured file, or a spectrum with its seed) for the ``irregularity`` candidate (VBI).
     """
@@ -244,13 +230,11 @@ class Model:
 
         Parameters
         ----------
-        effect : an :class:`tbi.diagnose.Effect` or the name of one in the catalogue ("damping").
+        effect : an :class:`tbi.model.Effect` or the name of a registered one (:mod:`tbi.model.registry`) ("damping").
         params, values : parameter values, e.g. ``with_effect("damping", zeta=0.02)``; missing
             ones take the effect's null value (no change).
         """
         if isinstance(effect, str):
-            from tbi.diagnose.catalogue import get_effect
-
             effect = get_effect(effect)
         reason = effect.available(self)
         if reason:
@@ -325,9 +309,7 @@ class Model:
         return f"Model({self.name!r}{', effects: ' + eff if eff else ''})"
 
     # ------------------------------------------------------------------ pipeline
-    def _ctx(self, passage: Passage):
-        from tbi.diagnose.effect import EffectContext
-
+    def _ctx(self, passage: Passage) -> EffectContext:
         return EffectContext(passage=passage, model=self)
 
     def _stage(self, hook: str) -> list[AppliedEffect]:
@@ -415,12 +397,10 @@ class Model:
         name = passage.train.name
         if name in self.trains:
             return self.trains[name]
-        from tbi import trains as catalogue
-
         try:
-            return catalogue.get(name)
+            return train_catalogue.get(name)
         except (KeyError, ValueError):
-            known = sorted(set(self.trains) | set(catalogue.catalogue()))
+            known = sorted(set(self.trains) | set(train_catalogue.catalogue()))
             raise InputError(f"train {name!r} is neither in the model's [trains] table nor in the catalogue "
                              f"(known: {', '.join(known)})", file=passage.source or None, field="train.name") from None
 
@@ -463,8 +443,6 @@ class Model:
         return response
 
     def _simulate(self, passage: Passage, speed_factor: float, t_end_s: float) -> ModelResponse:
-        from tbi.simulate import simulate
-
         bridge, bkey, mirror_sum = self.bridge_for(passage)
         ctx = self._ctx(passage)
         train = self.train_for(passage)
@@ -559,8 +537,6 @@ class Model:
 
 
 def _antialias(x: np.ndarray, dt: float, fs_hz: float) -> np.ndarray:
-    from scipy import signal as sg
-
     fc = min(0.4 * fs_hz, 0.4 / dt)
     sos = sg.butter(8, fc, btype="low", fs=1.0 / dt, output="sos")
     return sg.sosfiltfilt(sos, x, axis=0)

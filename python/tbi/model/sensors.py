@@ -21,9 +21,9 @@ from typing import Sequence
 
 import numpy as np
 
-from tbi.errors import InputError
-from tbi.io.modedata import ModeData, NodeSet
-from tbi.measure.passage import Sensor
+from ..errors import InputError
+from ..io.modedata import ModeData, NodeSet
+from ..measure.passage import Sensor
 
 log = logging.getLogger(__name__)
 
