@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-
 from tbi._files.toml import TomlFile, dumps
 from tbi.errors import InputError, TrainFileError
 from tbi.trains import AxleTrain, load_train, save_train

@@ -157,7 +157,7 @@ class TomlFile:
         ``positive`` (> 0), ``non_negative`` (>= 0), ``above`` (> bound), ``minimum`` and
         ``maximum`` (inclusive) are range checks.
         """
-        where = dict(key=key, table=table, index=index, field=field)
+        where = {"key": key, "table": table, "index": index, "field": field}
         if isinstance(value, bool) or not isinstance(value, _numbers.Real):
             raise self.error(f"must be a number, got {value!r}", **where)
         v = float(value)
