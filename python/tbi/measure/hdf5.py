@@ -22,9 +22,9 @@ from typing import Iterable
 
 import numpy as np
 
-from ..errors import InputError
-from .passage import Passage, Sensor, TrainInfo
-from .units import QUANTITIES, direction_sign, to_si_factor
+from tbi.errors import InputError
+from tbi.measure.passage import Passage, Sensor, TrainInfo
+from tbi.measure.units import QUANTITIES, direction_sign, to_si_factor
 
 FORMAT = "tbi.passages/1"
 
