@@ -44,7 +44,8 @@ def test_vbi_records_equal_single_passages(setup):
         r = _core.simulate_vbi(bridge._core, points, train, left_rail=track.left, right_rail=track.right, speed=speed,
                                dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0, x_start=None, half_gauge=0.7175,
                                record_modal=False, record_vehicle=False, irregularity=profiles[real])
-        acc, disp, n_steps, t_exit, body, unloading = got[i]
+        acc, disp, n_steps, t_exit, body, unloading, min_force, series = got[i]
+        assert series is None  # the car-body history only when asked for (car_body_series=True)
         assert n_steps == r["n_steps"]
         np.testing.assert_allclose(acc, np.abs(r["acceleration"]).max(axis=0), rtol=1e-9, atol=0)
         np.testing.assert_allclose(disp, np.abs(r["displacement"]).max(axis=0), rtol=1e-9, atol=0)
@@ -52,6 +53,7 @@ def test_vbi_records_equal_single_passages(setup):
         p0 = np.asarray(r["static_wheel_loads"]).ravel()
         forces = np.asarray(r["wheel_forces"]).reshape(r["n_steps"], -1)
         np.testing.assert_allclose(unloading, ((p0 - forces) / p0).max(axis=0), rtol=2e-6, atol=0)
+        np.testing.assert_allclose(min_force, forces.min(axis=0), rtol=2e-6, atol=0)
     # The realisations differ: irregularities change the vehicle response.
     assert not np.array_equal(got[0][4], got[1][4])
 
@@ -62,3 +64,26 @@ def test_vbi_realisation_out_of_range_is_a_clear_error(setup):
         _core.sweep_vbi(bridge._core, points, trains=[train], profiles=profiles[:1], left_rail=track.left,
                         right_rail=track.right, runs=[(0, 70.0, 3)], dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0,
                         x_start=None, half_gauge=0.7175, lowpass_sos=None, n_threads=1, on_record=lambda *a: None)
+
+
+def test_vbi_car_body_series_on_request(setup):
+    """With car_body_series=True each record also carries the car-body accelerations of every
+    step, equal to those of the single passage to the lanes' round-off (2e-6 of each body's
+    peak), and the peaks are unchanged."""
+    bridge, points, track, train, profiles = setup
+    common = dict(trains=[train], profiles=profiles, left_rail=track.left, right_rail=track.right,
+                  runs=[(0, 250.0 / 3.6, 1)], dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0, x_start=None,
+                  half_gauge=0.7175, lowpass_sos=None, n_threads=1)
+    lean, full = {}, {}
+    _core.sweep_vbi(bridge._core, points, on_record=lambda i, *rec: lean.__setitem__(i, rec), **common)
+    _core.sweep_vbi(bridge._core, points, on_record=lambda i, *rec: full.__setitem__(i, rec),
+                    car_body_series=True, **common)
+    r = _core.simulate_vbi(bridge._core, points, train, left_rail=track.left, right_rail=track.right,
+                           speed=250.0 / 3.6, dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0, x_start=None,
+                           half_gauge=0.7175, record_modal=False, record_vehicle=False, irregularity=profiles[1])
+    series = full[0][7]
+    ref = np.asarray(r["car_body_acceleration"])
+    assert series.shape == ref.shape == (r["n_steps"], len(r["car_body_labels"]))
+    assert np.abs(series - ref).max(axis=0).max() <= 2e-6 * np.abs(ref).max(axis=0).min()
+    for a, b in zip(lean[0][:7], full[0][:7]):
+        np.testing.assert_array_equal(a, b)

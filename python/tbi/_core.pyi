@@ -138,12 +138,14 @@ def sweep_vbi(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[VbiTra
               profiles: list[IrregularityProfile], left_rail: str, right_rail: str,
               runs: list[tuple[int, float, int]], dt: float, gamma: float, beta: float, tail_s: float,
               x_start: float | None, half_gauge: float, lowpass_sos: npt.NDArray[np.float64] | None,
-              n_threads: int | None, on_record: Any) -> dict[str, Any]:
+              n_threads: int | None, on_record: Any, car_body_series: bool = False) -> dict[str, Any]:
     """A parallel batch of VBI runs (train index, speed [m/s], realisation = index into
     profiles); calls on_record(index, max_acceleration (np,), max_displacement (np,), n_steps,
-    t_exit, max_car_body_acceleration (n_bodies,), max_wheel_unloading (2 n_wheelsets,)) for
-    each finished run; the unloading ΔP/P̄ per wheel in the order of wheel_forces (wheelset,
-    [right, left]). Returns {"completed": int}."""
+    t_exit, max_car_body_acceleration (n_bodies,), max_wheel_unloading (2 n_wheelsets,),
+    min_wheel_force (2 n_wheelsets,) [N], car_body_acceleration (n_steps, n_bodies) [m/s²] or
+    None) for each finished run; the unloading ΔP/P̄ and the smallest force per wheel in the
+    order of wheel_forces (wheelset, [right, left]); the car-body series only with
+    car_body_series=True. Returns {"completed": int}."""
 
 def quasi_static_peaks(bridge: ModalBridge, outputs: OutputPoints, *, train: TrainArgs, dx: float,
                        x_start: float | None) -> npt.NDArray[np.float64]:

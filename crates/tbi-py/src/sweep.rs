@@ -140,15 +140,33 @@ fn drive<K: RunKernel>(
                         let disp = Array1::from(rec.max_displacement).into_pyarray(py);
                         let call = match rec.vehicle {
                             None => on_record.call1((i, acc, disp, rec.n_steps, rec.t_exit)),
-                            Some(v) => on_record.call1((
-                                i,
-                                acc,
-                                disp,
-                                rec.n_steps,
-                                rec.t_exit,
-                                Array1::from(v.max_car_body_acceleration).into_pyarray(py),
-                                Array1::from(v.max_wheel_unloading).into_pyarray(py),
-                            )),
+                            Some(v) => {
+                                let n_bodies = v.max_car_body_acceleration.len();
+                                let series = v
+                                    .car_body_acceleration
+                                    .map(|a| {
+                                        numpy::ndarray::Array2::from_shape_vec(
+                                            (a.len() / n_bodies.max(1), n_bodies),
+                                            a,
+                                        )
+                                        .map(|a| a.into_pyarray(py))
+                                    })
+                                    .transpose()
+                                    .map_err(|e| simulation_error(py, e.to_string()));
+                                series.and_then(|series| {
+                                    on_record.call1((
+                                        i,
+                                        acc,
+                                        disp,
+                                        rec.n_steps,
+                                        rec.t_exit,
+                                        Array1::from(v.max_car_body_acceleration).into_pyarray(py),
+                                        Array1::from(v.max_wheel_unloading).into_pyarray(py),
+                                        Array1::from(v.min_wheel_force).into_pyarray(py),
+                                        series,
+                                    ))
+                                })
+                            }
                         };
                         match call {
                             Ok(_) => completed += 1,
@@ -271,11 +289,14 @@ fn sweep_moving_loads<'py>(
 
 /// Runs a batch of VBI passages (multibody trains, one irregularity profile per realisation);
 /// calls `on_record(index, max_acceleration (np,), max_displacement (np,), n_steps, t_exit,
-/// max_car_body_acceleration (n_bodies,), max_wheel_unloading (2 n_wheelsets,))` for each
-/// finished run. `runs`: list of (train index, speed [m/s], realisation index).
+/// max_car_body_acceleration (n_bodies,), max_wheel_unloading (2 n_wheelsets,),
+/// min_wheel_force (2 n_wheelsets,), car_body_acceleration (n_steps, n_bodies) or None)` for
+/// each finished run; the series only with `car_body_series`. `runs`: list of (train index,
+/// speed [m/s], realisation index).
 #[pyfunction]
 #[pyo3(signature = (bridge, outputs, *, trains, profiles, left_rail, right_rail, runs, dt, gamma, beta,
-                    tail_s, x_start, half_gauge, lowpass_sos, n_threads, on_record))]
+                    tail_s, x_start, half_gauge, lowpass_sos, n_threads, on_record,
+                    car_body_series=false))]
 #[allow(clippy::too_many_arguments)]
 fn sweep_vbi<'py>(
     py: Python<'py>,
@@ -295,6 +316,7 @@ fn sweep_vbi<'py>(
     lowpass_sos: Option<PyReadonlyArray2<'py, f64>>,
     n_threads: Option<usize>,
     on_record: Bound<'py, PyAny>,
+    car_body_series: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let b = &bridge.inner;
     let track = Track::new(
@@ -330,7 +352,8 @@ fn sweep_vbi<'py>(
         &opts,
         filter.as_ref(),
     )
-    .map_err(|e| to_py(py, e))?;
+    .map_err(|e| to_py(py, e))?
+    .with_car_body_series(car_body_series);
     let completed = drive(py, &kernel, &specs, n_threads, &on_record)?;
     let d = PyDict::new(py);
     d.set_item("completed", completed)?;

@@ -3,8 +3,10 @@
 //!
 //! A run keeps only the peaks: max |w| and max |a| per output point (the acceleration
 //! low-passed through the modal accelerations when a filter is set, as for moving loads),
-//! max |a| of each car body, and the largest wheel unloading ΔP/P̄ = max_t (P̄ − P(t))/P̄ of
-//! each wheel (seed 001 Eq. 17).
+//! max |a| of each car body, and the largest wheel unloading ΔP/P̄ = max_t (P̄ − P(t))/P̄ and
+//! the smallest force min_t P(t) of each wheel (seed 001 Eq. 17). On request
+//! ([`VbiSweep::with_car_body_series`]) a run also keeps its car-body accelerations, the one
+//! history the vehicle indices of a whole record need (Sperling's Wz, computed by the caller).
 //!
 //! A sweep computes the runs of a train [`LANES`] at a time ([`RunKernel::run_group`]: one
 //! [`LaneStepper`] over the train's [`CoupledOperators`], built once per train and kept until
@@ -41,6 +43,8 @@ pub struct VbiSweep<'a> {
     projection: Projection,
     /// The constant blocks of each train, built at its first group and dropped after its last.
     operators: Vec<Mutex<Option<Arc<CoupledOperators>>>>,
+    /// Keep each run's car-body acceleration history in its record.
+    car_body_series: bool,
 }
 
 impl<'a> VbiSweep<'a> {
@@ -80,7 +84,15 @@ impl<'a> VbiSweep<'a> {
             lowpass,
             projection: Projection::new(outputs.shapes(), outputs.len(), outputs.n_modes()),
             operators: trains.iter().map(|_| Mutex::new(None)).collect(),
+            car_body_series: false,
         })
+    }
+
+    /// Records also carry the car-body acceleration of every step
+    /// ([`VehiclePeaks::car_body_acceleration`]; steps × car bodies × 8 bytes a run).
+    pub fn with_car_body_series(mut self, keep: bool) -> Self {
+        self.car_body_series = keep;
+        self
     }
 }
 
@@ -152,14 +164,17 @@ impl RunKernel for VbiSweep<'_> {
         let max_wheel_unloading = (0..n_wheels)
             .map(|k| peak_unloading(r.static_wheel_loads[k], lo[k], hi[k]))
             .collect();
+        let n_steps = r.n_steps();
         Ok(Some(RunRecord {
             max_acceleration,
             max_displacement,
-            n_steps: r.n_steps(),
+            n_steps,
             t_exit: r.bridge.t_exit,
             vehicle: Some(VehiclePeaks {
                 max_car_body_acceleration,
                 max_wheel_unloading,
+                min_wheel_force: lo.into_iter().map(finite_or_nan).collect(),
+                car_body_acceleration: self.car_body_series.then_some(r.car_body_acceleration),
             }),
         }))
     }
@@ -224,6 +239,8 @@ struct LanePeaks {
     qdd_all: Vec<f64>,
     displacement: Vec<f64>,
     acceleration: Vec<f64>,
+    /// `[step][body]`, when the sweep keeps the car-body series.
+    car_body: Vec<f64>,
 }
 
 impl<'a> VbiSweep<'a> {
@@ -342,6 +359,11 @@ impl<'a> VbiSweep<'a> {
                 }),
                 displacement: vec![0.0; np],
                 acceleration: vec![0.0; np],
+                car_body: Vec::with_capacity(if self.car_body_series {
+                    p.n_steps * bodies.len()
+                } else {
+                    0
+                }),
             })
             .collect();
         let mut scratch = self.projection.buffer();
@@ -376,6 +398,13 @@ impl<'a> VbiSweep<'a> {
                     let v = a[l].abs();
                     if live[l] && v > m[l] {
                         m[l] = v;
+                    }
+                }
+                if self.car_body_series {
+                    for (l, pk) in peaks.iter_mut().enumerate() {
+                        if live[l] {
+                            pk.car_body.push(a[l]);
+                        }
                     }
                 }
             }
@@ -448,10 +477,21 @@ impl<'a> VbiSweep<'a> {
                         .zip(force_min.iter().zip(&force_max))
                         .map(|(p0, (lo, hi))| peak_unloading(*p0, lo[l], hi[l]))
                         .collect(),
+                    min_wheel_force: force_min.iter().map(|lo| finite_or_nan(lo[l])).collect(),
+                    car_body_acceleration: self.car_body_series.then_some(pk.car_body),
                 }),
             }));
         }
         Some(records)
+    }
+}
+
+/// An extreme that never saw a step (±∞) as NaN, as [`peak_unloading`] reports it.
+fn finite_or_nan(v: f64) -> f64 {
+    if v.is_finite() {
+        v
+    } else {
+        f64::NAN
     }
 }
 
@@ -512,7 +552,8 @@ mod tests {
 
     /// Each record of a sweep (runs stepped four at a time in lanes, of different lengths,
     /// smooth and irregular rails, one lane left empty) holds the peaks of the full VBI response
-    /// of the same run computed alone. The lanes order the same sums differently, so the peaks
+    /// of the same run computed alone, its smallest wheel forces and (asked for) its car-body
+    /// acceleration history. The lanes order the same sums differently, so the peaks
     /// agree to round-off: deck peaks to 1e-9 relative (measured ≤ 2e-11), vehicle peaks to
     /// 2e-6 (measured ≤ 7e-7). The vehicle bound is looser because ẍ_v comes from differences of
     /// x_v, which carry the static deflection under gravity: a rounding of x_v is multiplied
@@ -532,8 +573,9 @@ mod tests {
         let profiles = vec![Arc::new(IrregularityProfile::zero()), Arc::new(rough)];
         let track = Track::new(0, 0);
         let opts = VbiOptions::default();
-        let kernel =
-            VbiSweep::new(&bridge, &outputs, &trains, &profiles, track, &opts, None).unwrap();
+        let kernel = VbiSweep::new(&bridge, &outputs, &trains, &profiles, track, &opts, None)
+            .unwrap()
+            .with_car_body_series(true);
         let runs: Vec<RunSpec> = [(250.0, 0), (324.0, 0), (180.0, 1), (300.0, 0), (290.0, 1)]
             .iter()
             .map(|&(v, realisation)| RunSpec {
@@ -573,6 +615,24 @@ mod tests {
                         .fold(f64::NEG_INFINITY, f64::max)
                 })
                 .collect();
+            let min_force: Vec<f64> = (0..nw)
+                .map(|w| {
+                    (0..r.n_steps())
+                        .map(|n| r.wheel_forces[n * nw + w])
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .collect();
+            // The series, relative to each body's peak (its samples cross zero).
+            let nb = r.car_body_labels.len();
+            let series = v.car_body_acceleration.as_ref().expect("series asked for");
+            assert_eq!(series.len(), r.car_body_acceleration.len());
+            let body_peaks = Response::max_abs(&r.car_body_acceleration, nb);
+            let series_diff = series
+                .iter()
+                .zip(&r.car_body_acceleration)
+                .enumerate()
+                .map(|(k, (a, b))| (a - b).abs() / body_peaks[k % nb])
+                .fold(0.0, f64::max);
             let diffs = [
                 rel_diff(
                     &rec.max_acceleration,
@@ -587,6 +647,8 @@ mod tests {
                     &Response::max_abs(&r.car_body_acceleration, r.car_body_labels.len()),
                 ),
                 rel_diff(&v.max_wheel_unloading, &unloading),
+                rel_diff(&v.min_wheel_force, &min_force),
+                series_diff,
             ];
             worst = diffs.iter().fold(worst, |a, &b| a.max(b));
             assert!(
@@ -594,7 +656,7 @@ mod tests {
                 "run {i}: deck {diffs:?}"
             );
             assert!(
-                diffs[2] < 2e-6 && diffs[3] < 2e-6,
+                diffs[2..].iter().all(|&d| d < 2e-6),
                 "run {i}: vehicle {diffs:?}"
             );
             // On smooth rails the unloading stays well below the limits of seed 001 Eq. 17.
@@ -615,5 +677,24 @@ mod tests {
         assert!(outcomes[0].is_ok() && outcomes[2].is_ok());
         let message = outcomes[1].as_ref().unwrap_err().to_string();
         assert!(message.contains("realisation"), "{message}");
+        // Without the request a record keeps no series, in a group and alone; the peaks are
+        // the same bits.
+        let plain =
+            VbiSweep::new(&bridge, &outputs, &trains, &profiles, track, &opts, None).unwrap();
+        let lean = plain.run_group(&runs[..2], &cancel).unwrap();
+        let full = kernel.run_group(&runs[..2], &cancel).unwrap();
+        for (a, b) in lean.into_iter().zip(full) {
+            let (a, b) = (a.unwrap(), b.unwrap());
+            let (va, vb) = (a.vehicle.unwrap(), b.vehicle.unwrap());
+            assert!(va.car_body_acceleration.is_none());
+            assert_eq!(va.min_wheel_force, vb.min_wheel_force);
+            assert_eq!(va.max_car_body_acceleration, vb.max_car_body_acceleration);
+            assert_eq!(a.max_acceleration, b.max_acceleration);
+        }
+        let single = plain.run(&runs[0], &cancel).unwrap().unwrap();
+        assert!(single.vehicle.unwrap().car_body_acceleration.is_none());
+        let single = kernel.run(&runs[0], &cancel).unwrap().unwrap();
+        let series = single.vehicle.unwrap().car_body_acceleration.unwrap();
+        assert_eq!(series.len(), single.n_steps * train.car_bodies().len());
     }
 }
