@@ -135,7 +135,10 @@ def test_daf_from_a_crawl_run_equals_the_pure_function(beam, run):
 
 def test_tbi_run_writes_and_prints_the_vehicle_indices(tmp_path, capsys):
     """`tbi run` on a VBI scenario: summary.json, the CSV table and the printed lines hold
-    the indices of a direct tbi.simulate of the same passage."""
+    the indices of a direct tbi.simulate of the same passage. `tbi run` steps its VBI runs in
+    the sweep's lane kernel, which orders the same sums differently from a single passage:
+    deck quantities agree to 1e-9 relative and vehicle quantities to 2e-6 (the bounds of
+    tbi-core's sweep::vbi test records_equal_peaks_of_simulate_vbi and tests/test_sweep_vbi.py)."""
     modes = REPO / "examples" / "ss25" / "ss25.modes"
     path = tmp_path / "scenario.toml"
     path.write_text(textwrap.dedent(f'''
@@ -171,17 +174,19 @@ def test_tbi_run_writes_and_prints_the_vehicle_indices(tmp_path, capsys):
     daf = r.dynamic_amplification(tbi.quasi_static_peaks(bridge, train, outputs=["midspan"])).daf[0]
     summary = json.loads((out / "summary.json").read_text())
     veh = summary["vehicle"]["HSLM-A2"]
-    assert veh["max_abs_car_body_acceleration_m_s2"] == [pytest.approx(c.max_abs_acceleration.max(), rel=1e-12)]
+    deck, vehicle = 1e-9, 2e-6
+    assert veh["max_abs_car_body_acceleration_m_s2"] == [pytest.approx(c.max_abs_acceleration.max(), rel=vehicle)]
     assert veh["comfort_level"] == [c.worst_level]
-    assert veh["max_sperling_wz"] == [pytest.approx(wz.max(), rel=1e-12)]
-    assert veh["max_unloading_ratio"] == [pytest.approx(u.max_ratio.max(), rel=1e-12)]
+    assert veh["max_sperling_wz"] == [pytest.approx(wz.max(), rel=vehicle)]
+    assert veh["max_unloading_ratio"] == [pytest.approx(u.max_ratio.max(), rel=vehicle)]
+    assert veh["min_wheel_force_n"] == [pytest.approx(v.wheel_forces.min(), rel=vehicle)]
     assert veh["unloading_verdict"] == [u.verdict[u.worst]]
-    assert summary["per_train"]["HSLM-A2"]["daf"] == [pytest.approx(daf, rel=1e-12)]
+    assert summary["per_train"]["HSLM-A2"]["daf"] == [pytest.approx(daf, rel=deck)]
     assert summary["vehicle_limits"]["unloading_seed001_eq17"] == {"increased safety margin": 0.6, "eligible": 0.65}
     with (out / "max_response.csv").open() as fh:
         row = next(csv.DictReader(fh))
-    assert float(row["max_sperling_wz"]) == pytest.approx(wz.max(), rel=1e-12)
-    assert row["comfort_level_en1990"] == c.worst_level and float(row["daf"]) == pytest.approx(daf, rel=1e-12)
+    assert float(row["max_sperling_wz"]) == pytest.approx(wz.max(), rel=vehicle)
+    assert row["comfort_level_en1990"] == c.worst_level and float(row["daf"]) == pytest.approx(daf, rel=deck)
     assert f"car body {c.max_abs_acceleration.max():.3f} m/s² ({c.worst_level}, EN 1990 A2)" in printed
     assert f"ΔP/P̄ {u.max_ratio.max():.3f} ({u.verdict[u.worst]}, seed 001 Eq. 17)" in printed
     assert f"Sperling Wz {wz.max():.2f}; DAF {daf:.3f}" in printed

@@ -17,7 +17,8 @@ from .bridge import Bridge, Track
 from .io.modedata import ModeData, NodeSet
 from .quasi_static import quasi_static_peaks
 from .result import PassageResult
-from .simulate import TbiWarning, simulate
+from .errors import TbiWarning
+from .simulate import simulate
 
 __all__ = ["Bridge", "ModeData", "NodeSet", "PassageResult", "TbiWarning", "Track", "errors",
            "quasi_static_peaks", "simulate", "__version__"]

@@ -29,24 +29,6 @@ settings and the outputs; see docs/formats.md or the bundled examples/ss25/scena
 """
 
 
-class _Progress:
-    """One status line on stderr with the share done and the time left."""
-
-    def __init__(self, enabled: bool):
-        self.enabled = enabled and sys.stderr.isatty()
-        self.t0 = time.perf_counter()
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled:
-            return
-        el = time.perf_counter() - self.t0
-        eta = el / done * (total - done)
-        sys.stderr.write(f"\r  {done}/{total} runs  {100 * done / total:5.1f} %  ETA {eta:5.1f} s ")
-        if done == total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
 def _refuse_overwrite(paths: list[Path], overwrite: bool) -> None:
     existing = [str(p) for p in paths if p.exists()]
     if existing and not overwrite:
@@ -55,21 +37,32 @@ def _refuse_overwrite(paths: list[Path], overwrite: bool) -> None:
 
 
 def cmd_run(args) -> int:
+    """A scenario is a sweep plan without a store: the plan of the one reader
+    (:func:`tbi.sweep.config.load_sweep_config`) run in memory by the sweep runner (the same
+    engines as ``tbi sweep``: moving loads or the VBI lane kernel), then the files of ``tbi run``."""
     from . import codes, plot
+    from .errors import ScenarioError
     from .indices import UNLOADING_LIMITS
     from .scenario import load_scenario
     from .simulate import simulate
-    from .sweep import sweep_speeds
+    from .sweep.runner import make_plan, run_sweep
 
     sc = load_scenario(args.scenario)
+    if sc.inventory:
+        raise ScenarioError("tbi run takes one [bridge]; a folder of bridges is for tbi sweep", file=str(sc.path),
+                            field="inventory")
+    if sc.realisations > 1:
+        raise ScenarioError("tbi run takes one irregularity realisation; several are for tbi sweep",
+                            file=str(sc.path), field="irregularity.realisations")
     out = Path(args.out).resolve() if args.out else (sc.results_dir or sc.path.parent / "out")
-    bridge = sc.bridge()
-    trains = sc.trains()
-    opts = dict(dt=sc.dt, method=sc.method, tail_s=sc.tail_s, gamma=sc.gamma, beta=sc.beta,
-                lowpass_hz=sc.lowpass_hz)
-    outputs = sc.points or None
+    source = sc.bridges[0]
+    bridge = source.load()
+    plan = make_plan(sc, bridges={source.name: bridge})
+    job = plan.jobs[source.name]
+    solver = job.solver
     files = {"summary": out / "summary.json", "table": out / "max_response.csv", "plot": out / "envelope.png"}
-    single = len(trains) == 1 and sc.speeds_kmh.size == 1
+    n_runs = len(job.trains) * sc.speeds_kmh.size
+    single = n_runs == 1
     if single or sc.histories:
         files["history"] = out / "history.npz"
     _refuse_overwrite(list(files.values()), args.overwrite)
@@ -77,28 +70,18 @@ def cmd_run(args) -> int:
 
     log = logging.getLogger("tbi")
     log.info("%s: %s", sc.title, bridge)
-    n_runs = len(trains) * sc.speeds_kmh.size
     if not args.quiet:
-        print(f"tbi run: {sc.title}\n  bridge {bridge}\n  {len(trains)} train(s) x {sc.speeds_kmh.size} speed(s)"
-              f" = {n_runs} passages, dt = {sc.dt * 1e3:g} ms, method {sc.method}", file=sys.stderr)
+        print(f"tbi run: {sc.title}\n  bridge {bridge}\n  {len(job.trains)} train(s) x {sc.speeds_kmh.size} speed(s)"
+              f" = {n_runs} passages, dt = {solver.dt * 1e3:g} ms, method {solver.method}", file=sys.stderr)
     t0 = time.perf_counter()
-    if sc.model == "vbi":
-        from .vbi import sweep_speeds_vbi
-
-        opts.update(sc.vbi_options(bridge))
-        opts.pop("model")
-        sweep = sweep_speeds_vbi(bridge, trains, sc.speeds_kmh, outputs=outputs, progress=_Progress(not args.quiet),
-                                 **opts)
-        opts["model"] = "vbi"
-    else:
-        sweep = sweep_speeds(bridge, trains, sc.speeds_kmh, outputs=outputs, progress=_Progress(not args.quiet),
-                             **opts)
+    outcome = run_sweep(sc, store=False, plan=plan, progress=not args.quiet, sperling=sc.model == "vbi")
+    sweep = outcome.results[source.name]
     elapsed = time.perf_counter() - t0
     limit = sc.limit()
-    check = sweep.check(limit)
+    check = outcome.checks[source.name]
     f = bridge.frequencies_hz
     resonances = {}
-    for t in trains:
+    for t in job.trains:
         D = _coach_length(t)
         if D:
             resonances.setdefault(f"v=f1·{D:g}/j", codes.resonance_speeds_kmh(float(f[0]), D))
@@ -109,9 +92,10 @@ def cmd_run(args) -> int:
         "title": sc.title,
         "bridge": {"source": bridge.source, "frequencies_hz": f.tolist(), "damping": bridge.damping.tolist(),
                    "mode_cutoff_en1990_hz": codes.mode_cutoff_hz(f)},
-        "solver": {"dt_s": sc.dt, "method": sc.method, "tail_s": sc.tail_s, "lowpass_hz": sweep.meta.get("lowpass_hz")},
+        "solver": {"dt_s": solver.dt, "method": solver.method, "tail_s": solver.tail_s,
+                   "lowpass_hz": sweep.meta.get("lowpass_hz")},
         "outputs": sweep.labels,
-        "check": {"track": sc.track_type, **check},
+        "check": {"track": sc.track_type, **{k: v for k, v in check.items() if k not in ("comfort", "wheel_unloading")}},
         "envelope": {"speed_kmh": sweep.speeds_kmh.tolist(),
                      "max_acceleration_m_s2": sweep.envelope_acceleration().tolist(),
                      "max_displacement_m": sweep.envelope_displacement().tolist()},
@@ -144,7 +128,11 @@ def cmd_run(args) -> int:
     plot.envelope(sweep, files["plot"], limit_m_s2=limit, title=sc.title, resonances_kmh=resonances,
                   overwrite=args.overwrite)
     if "history" in files:
-        r = simulate(bridge, trains[0], speed_kmh=float(sc.speeds_kmh[0]), outputs=outputs, **opts)
+        opts = dict(dt=solver.dt, method=solver.method, tail_s=solver.tail_s, gamma=solver.gamma, beta=solver.beta,
+                    lowpass_hz=solver.lowpass_hz, x_start=solver.x_start, track=job.track)
+        if sc.model == "vbi":
+            opts.update(model="vbi", irregularity=job.realisation(0), half_gauge_m=sc.half_gauge_m)
+        r = simulate(bridge, sc.trains()[0], speed_kmh=float(sc.speeds_kmh[0]), outputs=sc.points or None, **opts)
         r.to_npz(files["history"], overwrite=args.overwrite)
         if single:
             plot.history(r, out / "history.png", overwrite=True)

@@ -48,3 +48,7 @@ class ScenarioError(InputError):
 
 class SimulationError(TbiError, RuntimeError):
     """The engine failed while integrating (e.g. a non-finite response)."""
+
+
+class TbiWarning(UserWarning):
+    """A run that breaks a code rule (mode cut-off, time step) but can still be computed."""

@@ -11,16 +11,14 @@ import numpy as np
 from . import _core
 from .bridge import Bridge, OutputSpec, Track
 from .codes import mode_cutoff_hz
+from .errors import TbiWarning
 from .result import PassageResult
 from .signal import lowpass as _lowpass
+from .vbi import simulate_vbi
 
 log = logging.getLogger(__name__)
 
 METHODS = ("newmark", "exact")
-
-
-class TbiWarning(UserWarning):
-    """A run that breaks a code rule (mode cut-off, time step) but can still be computed."""
 
 
 def speed_to_m_s(speed_kmh: float | None, speed_m_s: float | None) -> float:
@@ -97,8 +95,6 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
     if model == "vbi":
         if method != "newmark":
             raise ValueError(f"method: {method!r}; the coupled VBI model is integrated by Newmark only")
-        from .vbi import simulate_vbi
-
         return simulate_vbi(bridge, train, speed_m_s=v, outputs=outputs, dt=dt, gamma=gamma, beta=beta,
                             tail_s=tail_s, track=track, x_start=x_start, lowpass_hz=lowpass_hz,
                             record_modal=record_modal, irregularity=irregularity, half_gauge_m=half_gauge_m,

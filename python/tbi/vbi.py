@@ -1,24 +1,25 @@
-"""One vehicle–bridge interaction (VBI) passage, and a VBI speed sweep for ``tbi run``.
+"""One vehicle–bridge interaction (VBI) passage.
 
 The multibody train (:class:`tbi.trains.VbiTrain`) is coupled to the modal bridge through
 wheel–rail contact on the two rails of the track (seed 002 Eqs. 6–13): the wheelsets follow
 the rails plus the irregularity, x_w = Φ ξ + T η, and the coupled equations of car bodies,
 bogies and bridge modes (Eq. 8) are integrated by Newmark-β in the Rust core
 (tbi_core::coupling; equations, validation and cost in docs/vbi-coupling.md). Users call
-:func:`tbi.simulate` with a VBI train; this module does the work behind it.
+:func:`tbi.simulate` with a VBI train; this module does the work behind it. Sweeps of VBI
+trains run in the parallel kernel (:func:`tbi.sweep.sweep_speeds`, :class:`tbi.sweep.VbiJob`).
 """
 
 from __future__ import annotations
 
 import logging
 import warnings as _warnings
-from typing import Callable, Sequence
 
 import numpy as np
 
 from . import _core
 from .bridge import Bridge, Track
 from .codes import mode_cutoff_hz
+from .errors import TbiWarning
 from .result import PassageResult
 from .signal import lowpass as _lowpass
 from .track import Irregularity
@@ -97,7 +98,7 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
         half_gauge=half, record_modal=record_modal or lowpass_hz is not None, record_vehicle=record_vehicle,
         irregularity=profile)
     for code, message in raw["warnings"]:
-        _warnings.warn(f"[{code}] {message}", _simulate_warning(), stacklevel=3)
+        _warnings.warn(f"[{code}] {message}", TbiWarning, stacklevel=3)
     acc, acc_raw, cutoff = raw["acceleration"], None, None
     if lowpass_hz is not None:
         cutoff = mode_cutoff_hz(bridge.frequencies_hz) if lowpass_hz == "en1990" else float(lowpass_hz)
@@ -139,66 +140,3 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
         velocity=raw["velocity"], acceleration=acc, acceleration_raw=acc_raw, speed_m_s=float(speed_m_s),
         t_exit=float(raw["t_exit"]), q=raw.get("q"), qd=raw.get("qd"), qdd=raw.get("qdd"),
         warnings=[tuple(w) for w in raw["warnings"]], meta=meta, vehicle=vehicle)
-
-
-def _simulate_warning():
-    from .simulate import TbiWarning
-
-    return TbiWarning
-
-
-def sweep_speeds_vbi(bridge: Bridge, trains: Sequence, speeds_kmh: Sequence[float], *, outputs=None,
-                     progress: Callable[[int, int], None] | None = None, **simulate_options):
-    """Every VBI train at every speed [km/h] (one :func:`simulate_vbi` each, histories not
-    kept): a :class:`tbi.sweep.SpeedSweep` of the deck peaks with the quasi-static deflection
-    of each train's static axle loads (so ``daf()`` works), plus the vehicle indices in
-    ``meta["vehicle"]``, each (n_trains, n_speeds) nested lists over all car bodies / wheels:
-    ``max_abs_car_body_acceleration_m_s2`` and its EN 1990 A2 ``comfort_level``,
-    ``max_sperling_wz`` (None for records under 2 s), ``max_unloading_ratio`` ΔP/P̄ and its
-    ``unloading_verdict`` (seed 001 Eq. 17), ``min_wheel_force_n`` (see
-    :meth:`tbi.vehicle_response.VehicleResponse.summary`). ``simulate_options`` are those of
-    :func:`tbi.simulate` for ``model="vbi"``."""
-    from .quasi_static import quasi_static_peaks
-    from .sweep import SpeedSweep
-
-    speeds = np.asarray(speeds_kmh, dtype=float).ravel()
-    if speeds.size == 0:
-        raise ValueError("speeds_kmh: empty")
-    options = dict(simulate_options)
-    options.pop("method", None)  # VBI is Newmark only; "method" is checked by tbi.simulate
-    track = options.get("track") or bridge.default_track()
-    labels = list(bridge.output_points(outputs, track).labels)
-    acc = np.zeros((len(trains), speeds.size, len(labels)))
-    disp = np.zeros_like(acc)
-    keys = ("max_abs_car_body_acceleration_m_s2", "comfort_level", "max_sperling_wz", "max_unloading_ratio",
-            "unloading_verdict", "min_wheel_force_n")
-    vehicle: dict[str, list[list]] = {k: [[None] * speeds.size for _ in trains] for k in keys}
-    seen: dict[str, str] = {}
-    meta: dict = {}
-    total, done = len(trains) * speeds.size, 0
-    for i, train in enumerate(trains):
-        for j, v in enumerate(speeds):
-            with _warnings.catch_warnings():
-                _warnings.simplefilter("ignore")
-                r = simulate_vbi(bridge, train, speed_m_s=float(v) / 3.6, outputs=outputs, record_vehicle=False,
-                                 **options)
-            acc[i, j] = r.max_abs_acceleration()
-            disp[i, j] = r.max_abs_displacement()
-            s = r.vehicle.summary()
-            body = int(np.argmax(s["max_abs_car_body_acceleration_m_s2"]))
-            vehicle["max_abs_car_body_acceleration_m_s2"][i][j] = s["max_abs_car_body_acceleration_m_s2"][body]
-            vehicle["comfort_level"][i][j] = s["worst_comfort_level"]
-            for k in ("max_sperling_wz", "max_unloading_ratio", "unloading_verdict", "min_wheel_force_n"):
-                vehicle[k][i][j] = s[k]
-            for code, msg in r.warnings:
-                seen.setdefault(code, msg)
-            meta = r.meta
-            done += 1
-            if progress:
-                progress(done, total)
-    static = np.array([quasi_static_peaks(bridge, t, outputs=outputs, track=track) for t in trains])
-    meta = {k: v for k, v in meta.items() if k not in ("train", "speed_m_s", "n_axles", "n_vehicle_dofs")}
-    meta["vehicle"] = vehicle
-    return SpeedSweep(train_names=[str(t.name) for t in trains], speeds_kmh=speeds, labels=labels,
-                      max_acceleration=acc, max_displacement=disp, warnings=list(seen.items()), meta=meta,
-                      static_displacement=static)

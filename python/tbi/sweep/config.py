@@ -1,22 +1,28 @@
-"""Sweep configuration files (TOML) for ``tbi sweep``: one bridge or a folder of bridges, a
-fleet, speeds, solver, outputs, checks, execution. Layout: docs/sweeps.md. Paths are relative
-to the file; errors name the file, the line and the field.
+"""Sweep configuration and scenario files (TOML), the one reader of ``tbi sweep`` and ``tbi run``:
+one bridge or a folder of bridges, a fleet, speeds, solver, outputs, irregularity, checks,
+execution. Layout: docs/sweeps.md; a scenario (docs/formats.md, "Scenario files") is the same
+schema, and its own spellings are read too: ``[trains] model`` for ``[solver] model``,
+``[track] irregularity/seed/band_m/profile`` for the ``[irregularity]`` table, ``[track]
+approach_m`` (the first axle starts that far before the track) for ``[solver] x_start``,
+``[track] half_gauge_m`` and ``[results] histories``. Paths are relative to the file; errors
+name the file, the line and the field.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import fnmatch
 import os
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .._files.toml import TomlFile
+from ..codes import COMFORT_LEVELS
 from ..errors import ScenarioError
 from ..track import DEFAULT_BAND_M, SPECTRA, Irregularity
-from ..trains.toml_lines import TomlKeyLines
 from .engine import SolverOptions
 from .result import STATISTICS
 
@@ -25,17 +31,19 @@ KNOWN = {
     "": {"title"},
     "bridge": BRIDGE_KEYS,
     "inventory": {"folder", "pattern", "format", "units", "damping", "max_frequency_hz", "cutoff"},
-    "track": {"left", "right"},
-    "trains": {"names", "files"},
+    "track": {"left", "right", "irregularity", "seed", "band_m", "profile", "approach_m", "half_gauge_m"},
+    "trains": {"names", "files", "model"},
     "speeds": {"values_kmh", "start_kmh", "stop_kmh", "step_kmh"},
     "solver": {"model", "dt", "method", "tail_s", "gamma", "beta", "x_start", "half_gauge_m"},
     "outputs": {"points", "lowpass_hz"},
     "irregularity": {"realisations", "seed", "spectrum", "band_m", "harmonics", "grid_spacing_m", "file"},
     "check": {"track", "limit_m_s2", "statistic", "comfort"},
     "execution": {"threads", "chunk_runs"},
-    "results": {"dir"},
+    "results": {"dir", "histories"},
 }
 MODELS = ("tlm", "vbi")
+#: The scenario spellings of the irregularity, in [track].
+TRACK_IRREGULARITY_KEYS = ("irregularity", "seed", "band_m", "profile")
 
 
 @dataclass
@@ -86,6 +94,17 @@ class SweepConfig:
     threads: int | None = None
     chunk_runs: int = 16
     results_dir: Path | None = None
+    #: The first axle starts this far before the start of the track [m] (``[track] approach_m``),
+    #: instead of an absolute ``x_start``; None: not given.
+    approach_m: float | None = None
+    #: ``tbi run``: also write the history of the first train at the first speed.
+    histories: bool = False
+
+    def solver_for(self, bridge) -> SolverOptions:
+        """The solver options on ``bridge``: ``x_start`` from ``approach_m`` when given."""
+        if self.approach_m is None:
+            return self.solver
+        return dataclasses.replace(self.solver, x_start=float(bridge.rail_extent()[0]) - self.approach_m)
 
     def trains(self):
         """The fleet: catalogue names (with * wildcards, e.g. "HSLM-A*") then train files;
@@ -129,13 +148,15 @@ def _natural_sorted(names):
 
 
 class _Reader:
-    def __init__(self, path: Path, text: str):
-        self.path = path
-        self.lines = TomlKeyLines(text)
+    """Checks of the values of one file, each error naming its file, line and field."""
+
+    def __init__(self, toml: TomlFile):
+        self.toml = toml
+        self.path = toml.path
 
     def error(self, reason: str, table: str, key: str | None) -> ScenarioError:
         name = f"{table}.{key}" if table and key else (key or table)
-        return ScenarioError(reason, file=str(self.path), line=self.lines.line(key, table), field=name)
+        return ScenarioError(reason, file=str(self.path), line=self.toml.lines.line(key, table), field=name)
 
     def number(self, doc: dict, table: str, key: str, *, positive=True, default=None):
         if key not in doc:
@@ -181,17 +202,11 @@ class _Reader:
 
 
 def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
-    """Read and validate a sweep configuration file."""
+    """Read and validate a sweep configuration or scenario file."""
     path = Path(path).resolve()
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError("file not found", file=str(path)) from None
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"not valid TOML: {e}", file=str(path), line=getattr(e, "lineno", None)) from None
-    r = _Reader(path, text)
+    toml = TomlFile(path, ScenarioError)
+    doc = toml.data
+    r = _Reader(toml)
     base = path.parent
     for table, value in doc.items():
         if isinstance(value, dict):
@@ -212,13 +227,12 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
         raise r.error("a sweep needs [trains] names = [...] and/or files = [...]", "trains", "names")
 
     solver = doc.get("solver", {})
-    model = r.choice(solver, "solver", "model", MODELS, "tlm")
+    model = _model(r, trains, solver)
     if model == "vbi" and solver.get("method", "newmark") != "newmark":
         raise r.error(f"expected \"newmark\" (the coupled VBI model is integrated by Newmark only), got "
                       f"{solver['method']!r}", "solver", "method")
-    if model == "tlm" and "half_gauge_m" in solver:
-        raise r.error("moving loads (model \"tlm\") have no wheelsets: half_gauge_m is for model \"vbi\"",
-                      "solver", "half_gauge_m")
+    track = doc.get("track", {})
+    half_gauge_m = _half_gauge(r, solver, track, model)
     tail = r.number(solver, "solver", "tail_s", positive=False, default=1.0)
     if tail < 0:
         raise r.error("must be >= 0 [s]", "solver", "tail_s")
@@ -227,6 +241,11 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
     if lowpass is not None and lowpass != "en1990" and (isinstance(lowpass, bool) or not isinstance(lowpass, (int, float))
                                                         or lowpass <= 0):
         raise r.error(f"expected a frequency [Hz] or \"en1990\", got {lowpass!r}", "outputs", "lowpass_hz")
+    approach = r.number(track, "track", "approach_m", positive=False)
+    if approach is not None and approach < 0:
+        raise r.error("must be >= 0 [m]", "track", "approach_m")
+    if approach is not None and "x_start" in solver:
+        raise r.error("give [solver] x_start or [track] approach_m, not both", "track", "approach_m")
     fields = dict(dt=r.number(solver, "solver", "dt", default=1e-3),
                   method=r.choice(solver, "solver", "method", ("newmark", "exact"), "newmark"),
                   gamma=r.number(solver, "solver", "gamma", default=0.5),
@@ -238,24 +257,24 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
         raise r.error(str(e), "solver", None) from None
     points = outputs.get("points", [])
     points = [points] if isinstance(points, (str, int, float)) else points
-    track = doc.get("track", {})
-    if track and not {"left", "right"} <= track.keys():
+    rails = [k for k in ("left", "right") if k in track]
+    if len(rails) == 1:
         raise r.error("give both left and right rail set names", "track", "left" if "left" not in track else "right")
     irr = doc.get("irregularity", {})
     check = doc.get("check", {})
     execution = doc.get("execution", {})
-    from ..codes import COMFORT_LEVELS
+    results = doc.get("results", {})
 
     cfg = SweepConfig(
         path=path, title=str(doc.get("title", path.stem)), bridges=bridges, inventory="inventory" in doc,
         train_names=[str(n) for n in names], train_files=[(base / f).resolve() for f in files],
         speeds_kmh=_speeds(r, doc.get("speeds", {})), solver=options, model=model,
-        track_rails=(str(track["left"]), str(track["right"])) if track else None,
+        track_rails=(str(track["left"]), str(track["right"])) if rails else None,
         points=[tuple(p) if isinstance(p, list) else p for p in points],
         realisations=r.integer(irr, "irregularity", "realisations", minimum=1, default=1),
         seed=r.integer(irr, "irregularity", "seed", minimum=0, default=0),
-        irregularity=_irregularity(r, irr, model, base),
-        half_gauge_m=r.number(solver, "solver", "half_gauge_m"),
+        irregularity=_track_irregularity(r, track, irr, model, base),
+        half_gauge_m=half_gauge_m,
         track_type=r.choice(check, "check", "track", ("ballasted", "slab"), "ballasted"),
         limit_m_s2=r.number(check, "check", "limit_m_s2"),
         # Over irregularity realisations the check takes the 95 % quantile unless told otherwise
@@ -264,7 +283,9 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
         comfort=r.choice(check, "check", "comfort", tuple(COMFORT_LEVELS), "very good"),
         threads=r.integer(execution, "execution", "threads", minimum=1),
         chunk_runs=r.integer(execution, "execution", "chunk_runs", minimum=1, default=16),
-        results_dir=(base / doc["results"]["dir"]).resolve() if "dir" in doc.get("results", {}) else None,
+        results_dir=(base / results["dir"]).resolve() if "dir" in results else None,
+        approach_m=approach,
+        histories=_boolean(r, results, "results", "histories"),
     )
     if cfg.model == "tlm" and cfg.realisations != 1:
         raise r.error("moving loads (model \"tlm\") do not see track irregularities: one realisation only",
@@ -273,6 +294,73 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
         raise r.error("several realisations need a spectrum (smooth rails and a measured profile are one "
                       "realisation)", "irregularity", "realisations")
     return cfg
+
+
+def _model(r: _Reader, trains: dict, solver: dict) -> str:
+    """``[solver] model`` (sweeps) or ``[trains] model`` (scenarios); both must agree."""
+    for table, doc in (("trains", trains), ("solver", solver)):
+        if "model" in doc and doc["model"] not in MODELS:
+            raise r.error(f"expected \"tlm\" or \"vbi\", got {doc['model']!r}", table, "model")
+    if "model" in trains and "model" in solver and trains["model"] != solver["model"]:
+        raise r.error(f"[solver] model = {solver['model']!r} and [trains] model = {trains['model']!r} differ",
+                      "trains", "model")
+    return str(trains.get("model", solver.get("model", "tlm")))
+
+
+def _half_gauge(r: _Reader, solver: dict, track: dict, model: str) -> float | None:
+    """l_v/2 [m] from ``[solver] half_gauge_m`` or ``[track] half_gauge_m`` (VBI only)."""
+    given = [t for t, d in (("solver", solver), ("track", track)) if "half_gauge_m" in d]
+    if not given:
+        return None
+    if model == "tlm":
+        raise r.error("moving loads (model \"tlm\") have no wheelsets: half_gauge_m is for model \"vbi\"",
+                      given[0], "half_gauge_m")
+    if len(given) == 2:
+        raise r.error("give half_gauge_m in [solver] or in [track], not both", "track", "half_gauge_m")
+    return r.number(solver if given[0] == "solver" else track, given[0], "half_gauge_m")
+
+
+def _boolean(r: _Reader, doc: dict, table: str, key: str) -> bool:
+    v = doc.get(key, False)
+    if not isinstance(v, bool):
+        raise r.error(f"expected true or false, got {v!r}", table, key)
+    return v
+
+
+def _track_irregularity(r: _Reader, track: dict, irr: dict, model: str, base: Path) -> Irregularity | None:
+    """The irregularity from the ``[irregularity]`` table or from the scenario keys of
+    ``[track]`` (irregularity = a spectrum name or "none", seed, band_m, or profile = a
+    measured CSV), never both."""
+    scenario_keys = [k for k in TRACK_IRREGULARITY_KEYS if k in track]
+    if not scenario_keys:
+        return _irregularity(r, irr, model, base)
+    if model == "tlm":
+        raise r.error("track irregularities act through the wheelsets: set model = \"vbi\" ([trains] or [solver])",
+                      "track", scenario_keys[0])
+    if irr:
+        raise r.error("give the irregularity in [irregularity] or in [track], not both", "track", scenario_keys[0])
+    name = track.get("irregularity")
+    profile = track.get("profile")
+    if name is not None and profile is not None and str(name).lower() != "none":
+        raise r.error("give irregularity = \"<spectrum>\" or profile = \"file.csv\", not both", "track", "profile")
+    if profile is not None:
+        if not isinstance(profile, str):
+            raise r.error(f"expected a file name, got {profile!r}", "track", "profile")
+        return Irregularity.from_file((base / profile).resolve())
+    if name is not None and str(name).lower() != "none":
+        if not isinstance(name, str) or name.lower() not in SPECTRA:
+            raise r.error(f"expected \"none\" or one of {', '.join(SPECTRA)}, got {name!r}", "track", "irregularity")
+        seed = r.integer(track, "track", "seed", minimum=0, default=0)
+        band = track.get("band_m", list(DEFAULT_BAND_M))
+        if (not isinstance(band, list) or len(band) != 2
+                or not all(isinstance(b, (int, float)) and not isinstance(b, bool) and b > 0 for b in band)
+                or band[0] >= band[1]):
+            raise r.error(f"expected [shortest, longest] wavelength in m, got {band!r}", "track", "band_m")
+        return Irregularity(name.lower(), seed=seed, band_m=(float(band[0]), float(band[1])))
+    for key in ("seed", "band_m"):
+        if key in track:
+            raise r.error("needs irregularity = \"<spectrum>\"", "track", key)
+    return None
 
 
 def _irregularity(r: _Reader, irr: dict, model: str, base: Path) -> Irregularity | None:

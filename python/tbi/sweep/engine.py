@@ -23,7 +23,6 @@ from ..codes import mode_cutoff_hz
 from ..io.modedata import ModeData
 from ..quasi_static import STEP_M as QUASI_STATIC_STEP_M, moving_load_args
 from ..simulate import METHODS
-from .result import SpeedSweep
 
 log = logging.getLogger(__name__)
 
@@ -231,51 +230,6 @@ def static_peaks(compiled: CompiledJob, train_index: int) -> np.ndarray:
 
 #: Position step of the quasi-static runs [m] (the same as :func:`tbi.quasi_static_peaks`).
 STATIC_STEP_M = QUASI_STATIC_STEP_M
-
-
-def sweep_speeds(bridge: Bridge, trains: Sequence, speeds_kmh: Sequence[float], *, outputs=None,
-                 progress: Callable[[int, int], None] | None = None, n_threads: int | None = None,
-                 track: Track | None = None, **simulate_options) -> SpeedSweep:
-    """Simulate every train at every speed [km/h] with moving loads; the peaks at the outputs.
-
-    ``simulate_options`` are those of :func:`tbi.simulate` (dt, method, gamma, beta, tail_s,
-    x_start, lowpass_hz); the runs go to the Rust core in parallel on ``n_threads`` threads
-    (default: all cores) and each reduces to max |a| and max |w| per output point without
-    keeping the histories. The peaks equal those of :func:`tbi.simulate` to rounding (1e-12).
-    ``progress(done, total)`` is called after each run.
-    """
-    unknown = set(simulate_options) - set(SolverOptions.__dataclass_fields__)
-    if unknown:
-        raise TypeError(f"sweep_speeds: unexpected option(s) {sorted(unknown)}")
-    speeds = np.asarray(speeds_kmh, dtype=float).ravel()
-    if speeds.size == 0:
-        raise ValueError("speeds_kmh: empty")
-    solver = SolverOptions(**simulate_options)
-    job = TlmJob.from_bridge(bridge, trains, outputs=outputs, track=track, solver=solver)
-    compiled = CompiledJob.build(job)
-    n_t, n_v, n_p = len(job.trains), speeds.size, len(compiled.labels)
-    acc = np.zeros((n_t, n_v, n_p))
-    disp = np.zeros_like(acc)
-    runs = [(i, float(v)) for i in range(n_t) for v in speeds]
-    done = [0]
-
-    def on_record(k, a, d, n_steps, t_exit):
-        i, j = divmod(k, n_v)
-        acc[i, j], disp[i, j] = a, d
-        done[0] += 1
-        if progress:
-            progress(done[0], len(runs))
-
-    out = run_runs(compiled, runs, on_record, n_threads=n_threads)
-    static = np.array([static_peaks(compiled, i) for i in range(n_t)])
-    meta = {"model": "tlm", **solver.as_dict(), "lowpass_hz": compiled.lowpass_hz,
-            "newmark_gamma_beta": [solver.gamma, solver.beta] if solver.method == "newmark" else None,
-            "track": [job.track.left, job.track.right], "n_modes": compiled.bridge.n_modes,
-            "frequencies_hz": compiled.bridge.frequencies_hz.tolist(), "damping": compiled.bridge.damping.tolist(),
-            "bridge_source": bridge.source}
-    return SpeedSweep(train_names=[t.name for t in job.trains], speeds_kmh=speeds, labels=compiled.labels,
-                      max_acceleration=acc, max_displacement=disp, warnings=[tuple(w) for w in out["warnings"]],
-                      meta=meta, static_displacement=static)
 
 
 def feed(h, obj) -> None:

@@ -122,6 +122,14 @@ class RecordStore:
         self._done.add(run_id)
         self.written += 1
 
+    def add(self, key, record: dict) -> None:
+        """:meth:`write` (``key``, the run's :class:`~tbi.sweep.plan.RunKey`, is in the record)."""
+        self.write(record)
+
+    def record(self, key) -> dict:
+        """The record of a run (:class:`~tbi.sweep.plan.RunKey`)."""
+        return self.read(key.run_id)
+
     def read(self, run_id: str) -> dict:
         path = self.records_dir / f"{run_id}.json"
         try:
@@ -143,3 +151,20 @@ def _differences(old: dict, new: dict) -> str:
     a, b = old.get("parts", {}), new.get("parts", {})
     diff = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
     return ", ".join(diff) if diff else "unknown"
+
+
+class MemoryStore:
+    """The records of a sweep kept in memory, by run (:class:`~tbi.sweep.plan.RunKey`): the
+    store of ``tbi run`` and :func:`tbi.sweep.sweep_speeds`, nothing to resume."""
+
+    def __init__(self) -> None:
+        self._records: dict = {}
+
+    def done(self) -> set[str]:
+        return set()
+
+    def add(self, key, record: dict) -> None:
+        self._records[key] = record
+
+    def record(self, key) -> dict:
+        return self._records[key]

@@ -1,5 +1,6 @@
 """Vehicle–bridge interaction (VBI) runs of a fleet over one bridge in the Rust core, reduced to
-deck peaks and vehicle peaks (max |a| of each car body, max ΔP/P̄ of each wheel).
+deck peaks and vehicle peaks (max |a| of each car body, max ΔP/P̄ and min force of each wheel,
+on request the Sperling Wz of each car body).
 
 A :class:`VbiJob` is the VBI counterpart of :class:`tbi.sweep.engine.TlmJob`: plain, picklable
 data (mode data, damping, mode selection, outputs, track, multibody trains as catalogue names or
@@ -27,14 +28,19 @@ import numpy as np
 
 from .. import _core
 from ..bridge import Bridge, Track
+from ..indices.sperling import LOWEST_FREQUENCY_HZ, sperling_index
 from ..io.modedata import ModeData
-from ..track import Irregularity
 from ..quasi_static import moving_load_args
-from .engine import SolverOptions, compile_bridge, compiled, feed
+from ..track import Irregularity
+from ..trains.vbi_train import VbiTrain
+from ..vbi import profile_range, track_half_gauge
+from .engine import SolverOptions, TrainSpec, compile_bridge, compiled, feed
 
 #: Callback of a finished VBI run: (index in the batch, max |acc| (np,), max |disp| (np,),
-#: steps, t_exit, max |car-body acc| (n_bodies,), max ΔP/P̄ (2 n_wheelsets,)).
-VbiRecordCallback = Callable[[int, np.ndarray, np.ndarray, int, float, np.ndarray, np.ndarray], None]
+#: steps, t_exit, max |car-body acc| (n_bodies,), max ΔP/P̄ (2 n_wheelsets,), min wheel force
+#: [N] (2 n_wheelsets,), Sperling Wz (n_bodies,) or None).
+VbiRecordCallback = Callable[[int, np.ndarray, np.ndarray, int, float, np.ndarray, np.ndarray, np.ndarray,
+                              "list[float] | None"], None]
 
 
 @dataclass(frozen=True)
@@ -72,8 +78,6 @@ class VbiTrainSpec:
                          f"{source or 'nowhere'!r}")
 
     def build(self):
-        from ..trains.vbi_train import VbiTrain
-
         if self.catalogue is not None:
             return VbiTrain.from_catalogue(self.catalogue)
         if self.matrices is not None:
@@ -82,8 +86,6 @@ class VbiTrainSpec:
 
     def coach_length_m(self) -> float | None:
         """The regular coach length D of an HSLM-A train (for resonance speeds), else None."""
-        from .engine import TrainSpec
-
         return TrainSpec(self.name, (), ()).coach_length_m()
 
 
@@ -178,9 +180,9 @@ class VbiJob:
         return compiled(self.digest(), lambda: CompiledVbiJob.build(self))
 
     def run_planned(self, runs: Sequence[tuple[int, float, int]], on_record: "VbiRecordCallback", *,
-                    n_threads: int | None = None) -> dict:
+                    n_threads: int | None = None, sperling: bool = False) -> dict:
         """:func:`run_vbi_runs` of planned runs (train index, speed [km/h], realisation)."""
-        return run_vbi_runs(self.compile(), runs, on_record, n_threads=n_threads)
+        return run_vbi_runs(self.compile(), runs, on_record, n_threads=n_threads, sperling=sperling)
 
 
 @dataclass
@@ -205,8 +207,6 @@ class CompiledVbiJob:
 
     @classmethod
     def build(cls, job: VbiJob) -> "CompiledVbiJob":
-        from ..vbi import profile_range, track_half_gauge
-
         bridge, points, sos, cutoff = compile_bridge(job)
         trains = [spec.build() for spec in job.trains]
         track = job.track
@@ -253,10 +253,15 @@ class CompiledVbiJob:
 
 
 def run_vbi_runs(compiled: CompiledVbiJob, runs: Sequence[tuple[int, float, int]], on_record: VbiRecordCallback, *,
-                 n_threads: int | None = None) -> dict:
+                 n_threads: int | None = None, sperling: bool = False) -> dict:
     """Runs (train index, speed [km/h], realisation) in parallel in the core; ``on_record`` is
     called in this thread for each finished run, in completion order (Ctrl-C as
-    :func:`tbi.sweep.engine.run_runs`). Returns {"completed": n}."""
+    :func:`tbi.sweep.engine.run_runs`). Returns {"completed": n}.
+
+    ``sperling``: the core hands back each run's car-body accelerations and ``on_record`` gets
+    the vertical Sperling Wz of each car body over the whole record
+    (:meth:`tbi.vehicle_response.VehicleResponse.sperling`; None for records under 2 s); the
+    history is dropped once Wz is computed. Otherwise Wz is None."""
     job, s = compiled.job, compiled.job.solver
     trains = [i for i, _, _ in runs]
     core_runs = []
@@ -272,11 +277,15 @@ def run_vbi_runs(compiled: CompiledVbiJob, runs: Sequence[tuple[int, float, int]
                              "(the irregularity profiles end there)")
         core_runs.append((int(i), float(v) / 3.6, compiled.profile_index(int(i), int(r))))
 
-    def deliver(k, acc, disp, n_steps, t_exit, body, unloading):
-        on_record(k, acc, disp, n_steps, t_exit, body, compiled.unloading_to_wheelset_mean(trains[k], unloading))
+    def deliver(k, acc, disp, n_steps, t_exit, body, unloading, min_force, series):
+        wz = None
+        if series is not None and n_steps * s.dt * LOWEST_FREQUENCY_HZ >= 1.0:
+            wz = sperling_index(series, dt=float(s.dt), direction="vertical").wz.tolist()
+        on_record(k, acc, disp, n_steps, t_exit, body, compiled.unloading_to_wheelset_mean(trains[k], unloading),
+                  min_force, wz)
 
     return _core.sweep_vbi(
         compiled.bridge._core, compiled.points, trains=compiled.core_trains, profiles=compiled.profiles,
         left_rail=job.track.left, right_rail=job.track.right, runs=core_runs, dt=float(s.dt), gamma=float(s.gamma),
         beta=float(s.beta), tail_s=float(s.tail_s), x_start=s.x_start, half_gauge=compiled.half_gauge_m,
-        lowpass_sos=compiled.sos, n_threads=n_threads, on_record=deliver)
+        lowpass_sos=compiled.sos, n_threads=n_threads, on_record=deliver, car_body_series=bool(sperling))
