@@ -33,3 +33,14 @@ def test_an_upward_import_breaks_a_contract(tmp_path):
     run = _lint(tmp_path, tmp_path / "pyproject.toml")
     assert run.returncode != 0 and "BROKEN" in run.stdout, run.stdout + run.stderr
     assert "tbi.model.registry -> tbi.diagnose.catalogue" in run.stdout
+
+
+def test_a_vbi_import_of_the_sweep_breaks_the_engine_stack(tmp_path):
+    # The cycle simulate <-> vbi <-> sweep closed again by a function-local import, as it once was.
+    shutil.copytree(ROOT / "python" / "tbi", tmp_path / "tbi", ignore=shutil.ignore_patterns("*.so", "__pycache__"))
+    vbi = tmp_path / "tbi" / "vbi.py"
+    vbi.write_text(vbi.read_text() + "\n\ndef _late():\n    from .sweep import SpeedSweep  # noqa\n")
+    shutil.copy(CONFIG, tmp_path / "pyproject.toml")
+    run = _lint(tmp_path, tmp_path / "pyproject.toml")
+    assert run.returncode != 0 and "BROKEN" in run.stdout, run.stdout + run.stderr
+    assert "tbi.vbi -> tbi.sweep" in run.stdout
