@@ -87,3 +87,32 @@ def test_vbi_car_body_series_on_request(setup):
     assert np.abs(series - ref).max(axis=0).max() <= 2e-6 * np.abs(ref).max(axis=0).min()
     for a, b in zip(lean[0][:7], full[0][:7]):
         np.testing.assert_array_equal(a, b)
+
+
+def test_sweep_speeds_runs_multibody_trains_in_the_lane_kernel():
+    """tbi.sweep.sweep_speeds follows the trains: VBI trains run in the lane kernel, and its
+    peaks and per-run vehicle indices equal those of tbi.simulate of each run to the lanes'
+    round-off (deck 1e-9, vehicle 2e-6); the levels and verdicts are the same labels."""
+    bridge = tbi.Bridge.from_file(SS25, damping=0.01)
+    train = tbi.trains.hslm_a(1, model="vbi")
+    irregularity = tbi.track.Irregularity("german-low", seed=4)
+    speeds = [230.0, 290.0]
+    sw = tbi.sweep.sweep_speeds(bridge, [train], speeds, outputs=["midspan"], irregularity=irregularity,
+                                tail_s=0.5, n_threads=2)
+    assert sw.meta["model"] == "vbi"
+    veh = sw.meta["vehicle"]
+    for j, v in enumerate(speeds):
+        r = tbi.simulate(bridge, train, speed_kmh=v, outputs=["midspan"], irregularity=irregularity, tail_s=0.5,
+                         record_vehicle=False)
+        np.testing.assert_allclose(sw.max_acceleration[0, j], r.max_abs_acceleration(), rtol=1e-9, atol=0)
+        np.testing.assert_allclose(sw.max_displacement[0, j], r.max_abs_displacement(), rtol=1e-9, atol=0)
+        s = r.vehicle.summary()
+        assert veh["max_abs_car_body_acceleration_m_s2"][0][j] == pytest.approx(
+            max(s["max_abs_car_body_acceleration_m_s2"]), rel=2e-6)
+        assert veh["comfort_level"][0][j] == s["worst_comfort_level"]
+        assert veh["max_sperling_wz"][0][j] == pytest.approx(s["max_sperling_wz"], rel=2e-6)
+        assert veh["max_unloading_ratio"][0][j] == pytest.approx(s["max_unloading_ratio"], rel=2e-6)
+        assert veh["unloading_verdict"][0][j] == s["unloading_verdict"]
+        assert veh["min_wheel_force_n"][0][j] == pytest.approx(s["min_wheel_force_n"], rel=2e-6)
+    with pytest.raises(ValueError, match="cannot share a sweep"):
+        tbi.sweep.sweep_speeds(bridge, [train, tbi.trains.hslm_a(1)], speeds)
