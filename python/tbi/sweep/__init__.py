@@ -11,23 +11,12 @@ the deck, envelopes against the upper speed limit V_lim, and the EN 1990 A2 chec
   memory: ``tbi run`` is that, on a scenario (the same schema, read by the same reader).
 """
 
+from .config import load_sweep_config
 from .engine import SolverOptions, TlmJob, TrainSpec
 from .result import SpeedSweep
+from .runner import run_sweep
 from .speeds import sweep_speeds
 from .vbi_job import VbiJob, VbiTrainSpec
 
-__all__ = ["SolverOptions", "SpeedSweep", "TlmJob", "TrainSpec", "VbiJob", "VbiTrainSpec", "run_sweep",
-           "load_sweep_config", "sweep_speeds"]
-
-
-def __getattr__(name):
-    # The sweep runner pulls in the store, the reports and (optionally) Dask: load on use.
-    if name == "run_sweep":
-        from .runner import run_sweep
-
-        return run_sweep
-    if name == "load_sweep_config":
-        from .config import load_sweep_config
-
-        return load_sweep_config
-    raise AttributeError(f"module 'tbi.sweep' has no attribute {name!r}")
+__all__ = ["SolverOptions", "SpeedSweep", "TlmJob", "TrainSpec", "VbiJob", "VbiTrainSpec", "load_sweep_config",
+           "run_sweep", "sweep_speeds"]

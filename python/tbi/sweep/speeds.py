@@ -3,7 +3,7 @@ of the sweep runner for moving-load and multibody trains alike."""
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
