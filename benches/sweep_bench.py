@@ -50,7 +50,7 @@ def one_vbi_sweep(compiled, runs, threads: int) -> tuple[float, float]:
     """(wall, CPU) seconds of one full VBI sweep (compiled job: bridge, trains, profiles)."""
     got = [0]
 
-    def on_record(i, acc, disp, n_steps, t_exit, body, unloading):
+    def on_record(i, acc, disp, n_steps, t_exit, body, unloading, min_force, sperling_wz):
         got[0] += 1
 
     c0, t0 = os.times(), time.perf_counter()

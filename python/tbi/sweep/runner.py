@@ -51,7 +51,7 @@ def make_plan(cfg: SweepConfig, bridges: dict | None = None) -> SweepPlan:
     trains = cfg.trains()
     jobs = {}
     for src in cfg.bridges:
-        bridge = (bridges or {}).get(src.name) or src.load()
+        bridge = bridges[src.name] if bridges and src.name in bridges else src.load()
         track = Track(*cfg.track_rails) if cfg.track_rails else bridge.default_track()
         solver = cfg.solver_for(bridge)
         if cfg.model == "vbi":
