@@ -38,7 +38,7 @@ pub struct VehiclePeaks {
     /// max_t (P̄ − P(t))/P̄ of each wheel, `[wheelset][side]` (side 0 = right rail) [-]:
     /// the wheel unloading ratio ΔP/P̄ of seed 001 Eq. 17 (≥ 1 means loss of contact).
     pub max_wheel_unloading: Vec<f64>,
-    /// min_t P(t) of each wheel, `[wheelset][side]` [N]: the smallest wheel–rail contact force
+    /// min_t P(t) of each wheel, `[wheelset][side]`, in N: the smallest wheel–rail contact force
     /// (≤ 0 means the wheel lifted off).
     pub min_wheel_force: Vec<f64>,
     /// The vertical acceleration of each car body at every step, `[step][body]` [m/s²], for
