@@ -30,6 +30,10 @@ use crate::error::{Error, Result};
 /// Current (and only) version of the native mode format.
 pub const FORMAT_VERSION: u32 = 1;
 
+/// Largest number of shape values (modes × nodes × components) a mode file may hold: 2³⁰
+/// values are 8 GiB, far beyond any bridge model a passage needs.
+pub const MAX_SHAPE_VALUES: usize = 1 << 30;
+
 /// One node of the mode file.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Node {
@@ -167,6 +171,40 @@ impl<'a> Parser<'a> {
         self.lines.last().map_or(0, |l| l.number)
     }
 
+    /// Lines not read yet.
+    fn remaining_lines(&self) -> usize {
+        self.lines.len() - self.pos
+    }
+
+    /// Tokens not read yet.
+    fn remaining_tokens(&self) -> usize {
+        self.lines[self.pos..].iter().map(|l| l.tokens.len()).sum()
+    }
+
+    /// Refuses a declared count of rows that the rest of the file cannot hold, before anything
+    /// is allocated for them (each row takes at least one line, or one token for `per_token`).
+    fn check_declared(
+        &self,
+        line: usize,
+        field: &str,
+        count: usize,
+        per_token: bool,
+    ) -> Result<()> {
+        let (room, unit) = if per_token {
+            (self.remaining_tokens(), "values")
+        } else {
+            (self.remaining_lines(), "lines")
+        };
+        if count > room {
+            return Err(self.err(
+                line,
+                field,
+                format!("declares {count} entries but only {room} {unit} follow in the file"),
+            ));
+        }
+        Ok(())
+    }
+
     fn next_line(&mut self, expecting: &str) -> Result<&Line<'a>> {
         if self.pos >= self.lines.len() {
             let n = self.last_line_number();
@@ -270,6 +308,7 @@ impl<'a> Parser<'a> {
         if count == 0 {
             return Err(self.err(n, "nodes count", "a mode file needs at least one node"));
         }
+        self.check_declared(n, "nodes count", count, false)?;
         let mut nodes = Vec::with_capacity(count);
         let mut seen: HashMap<i64, usize> = HashMap::with_capacity(count);
         for _ in 0..count {
@@ -334,6 +373,7 @@ impl<'a> Parser<'a> {
         if !components.contains(&Component::Uz) {
             return Err(self.err(n, "modes components", "component 'uz' is required"));
         }
+        self.check_declared(n, "modes count", count, false)?;
         let mut freqs = Vec::with_capacity(count);
         let mut damping = Vec::with_capacity(count);
         for k in 0..count {
@@ -387,7 +427,31 @@ impl<'a> Parser<'a> {
         n_modes: usize,
     ) -> Result<Vec<f64>> {
         let n_nodes = nodes.len();
-        let mut shapes = vec![0.0; n_modes * n_nodes * n_comp];
+        let here = self
+            .lines
+            .get(self.pos)
+            .map_or(self.last_line_number(), |l| l.number);
+        // Each shape is a header and one row per node.
+        let rows = n_nodes
+            .checked_add(1)
+            .and_then(|r| r.checked_mul(n_modes))
+            .unwrap_or(usize::MAX);
+        self.check_declared(here, "shape", rows, false)?;
+        let n_values = n_modes
+            .checked_mul(n_nodes)
+            .and_then(|v| v.checked_mul(n_comp))
+            .filter(|&v| v <= MAX_SHAPE_VALUES)
+            .ok_or_else(|| {
+                self.err(
+                    here,
+                    "shape",
+                    format!(
+                        "{n_modes} modes × {n_nodes} nodes × {n_comp} components exceed the \
+                         limit of {MAX_SHAPE_VALUES} shape values"
+                    ),
+                )
+            })?;
+        let mut shapes = vec![0.0; n_values];
         for mode in 0..n_modes {
             let (n, args) = self.header("shape")?;
             let index: usize = self.parse_count(n, "shape index", args.first().copied())?;
@@ -516,6 +580,7 @@ impl<'a> Parser<'a> {
                 )
             })?;
             let count: usize = self.parse_count(number, "set count", Some(tokens[3]))?;
+            self.check_declared(number, "set count", count, true)?;
             let mut ids = Vec::with_capacity(count);
             while ids.len() < count {
                 let line = self.next_line(&format!("set {name} ids"))?;
@@ -611,5 +676,73 @@ shape 2\n1 0 -2\n2 0 2\n3 0 -2\nset rail rail 3\n1 2\n3\nset mid points 1\n2\nen
         );
         let e = error_of(&GOOD.replace("tbi-modes 1", "tbi-modes 2"));
         assert!(e.contains("line 1") && e.contains("version"), "{e}");
+    }
+
+    #[test]
+    fn counts_beyond_the_file_are_refused_before_allocating() {
+        for (from, to, line, field) in [
+            (
+                "nodes 3",
+                "nodes 18446744073709551615",
+                "line 3",
+                "nodes count",
+            ),
+            ("nodes 3", "nodes 4000000000", "line 3", "nodes count"),
+            (
+                "modes 2 components",
+                "modes 4000000000 components",
+                "line 7",
+                "modes count",
+            ),
+            (
+                "set mid points 1",
+                "set mid points 99999999999",
+                "line 21",
+                "set count",
+            ),
+            (
+                "set rail rail 3",
+                "set rail rail 30",
+                "line 18",
+                "set count",
+            ),
+        ] {
+            let e = error_of(&GOOD.replace(from, to));
+            assert!(
+                e.contains(line) && e.contains(field) && e.contains("only"),
+                "{to}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_count_one_more_than_the_rows_is_still_refused() {
+        // Four nodes declared, three given: the fourth row would be the 'modes' header.
+        let e = error_of(&GOOD.replace("nodes 3", "nodes 4"));
+        assert!(e.contains("line 7") && e.contains("node"), "{e}");
+        // Three modes declared, two given.
+        let e = error_of(&GOOD.replace("modes 2 components", "modes 3 components"));
+        assert!(e.contains("mode"), "{e}");
+    }
+
+    #[test]
+    fn the_shape_table_is_bounded_by_the_file_and_the_value_limit() {
+        let mut p = Parser::new(GOOD, Path::new("t.modes"));
+        p.pos = p.lines.len() - 1;
+        let node = Node {
+            id: 1,
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+        };
+        let e = p
+            .parse_shapes(&[node], &HashMap::from([(1, 0)]), 2, usize::MAX)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("shape") && e.contains("only"), "{e}");
+        assert!(
+            parse(GOOD).is_ok(),
+            "the limits must not refuse a valid file"
+        );
     }
 }

@@ -100,6 +100,35 @@ fn invalid(file: &str, reason: impl Into<String>) -> VehicleError {
     }
 }
 
+/// Largest number of cars a train file may declare: a multibody train of 17 DOFs a car is
+/// already far beyond any real train at a few hundred cars; a bigger count is a typo.
+pub const MAX_CARS: usize = 1000;
+
+/// 1-based line of the first `key = value` assignment in `text` whose value is `value`.
+fn line_of(text: &str, key: &str, value: usize) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            let l = l.split('#').next().unwrap_or("");
+            match l.split_once('=') {
+                Some((k, v)) => k.trim() == key && v.trim().parse::<usize>().ok() == Some(value),
+                None => false,
+            }
+        })
+        .map(|i| i + 1)
+}
+
+/// Refuses a car count above [`MAX_CARS`] before any car is built.
+fn check_car_count(file: &str, text: &str, key: &str, count: usize) -> Result<(), VehicleError> {
+    if count > MAX_CARS {
+        return Err(VehicleError::DataFile {
+            file: file.to_string(),
+            line: line_of(text, key.rsplit('.').next().unwrap_or(key), count),
+            reason: format!("{key} = {count}: at most {MAX_CARS} cars are supported"),
+        });
+    }
+    Ok(())
+}
+
 fn parse<T: for<'de> Deserialize<'de>>(file: &str, text: &str) -> Result<T, VehicleError> {
     toml::from_str(text).map_err(|e| error(file, text, &e))
 }
@@ -176,6 +205,12 @@ pub fn parse_hslm_a(file: &str, text: &str) -> Result<Vec<HslmARecord>, VehicleE
     doc.train
         .iter()
         .map(|row| {
+            check_car_count(
+                file,
+                text,
+                "train.n_intermediate_coaches",
+                row.n_intermediate_coaches,
+            )?;
             let geometry = HslmAGeometry {
                 n_intermediate_coaches: row.n_intermediate_coaches,
                 coach_length: row.coach_length_m,
@@ -350,6 +385,7 @@ pub fn parse_hinged(file: &str, text: &str) -> Result<HingedRecord, VehicleError
     let doc: HingedFile = parse(file, text)?;
     let g = &doc.geometry;
     let n = g.n_passenger_cars;
+    check_car_count(file, text, "geometry.n_passenger_cars", n)?;
     if n < 2 {
         return Err(invalid(
             file,
@@ -427,6 +463,7 @@ pub fn parse_conventional(file: &str, text: &str) -> Result<TrainParams, Vehicle
     if g.n_cars == 0 {
         return Err(invalid(file, "geometry.n_cars must be >= 1"));
     }
+    check_car_count(file, text, "geometry.n_cars", g.n_cars)?;
     let car = BogieVehicleParams {
         body: doc.car.body(),
         bogie: doc.car.bogie(),
@@ -553,6 +590,44 @@ mod tests {
             err.contains("s100.toml") && err.contains("power_car.body.mass"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn a_huge_car_count_is_refused_with_its_line() {
+        for (i, from, to, key) in [
+            (3, "n_cars = 8 ", "n_cars = 80000000000 ", "geometry.n_cars"),
+            (
+                1,
+                "n_passenger_cars = 8",
+                "n_passenger_cars = 9223372036854775807",
+                "geometry.n_passenger_cars",
+            ),
+            (
+                0,
+                "n_intermediate_coaches = 18",
+                "n_intermediate_coaches = 9223372036854775807",
+                "train.n_intermediate_coaches",
+            ),
+        ] {
+            let (name, text) = SHIPPED_FILES[i];
+            assert!(text.contains(from), "{name} has no `{from}`");
+            let bad = text.replacen(from, to, 1);
+            match parse_train_file(name, &bad).unwrap_err() {
+                VehicleError::DataFile { file, line, reason } => {
+                    assert_eq!(file, name);
+                    let line = line.expect("a line number");
+                    assert!(
+                        bad.lines().nth(line - 1).unwrap().contains(to.trim()),
+                        "{line}"
+                    );
+                    assert!(
+                        reason.contains(key) && reason.contains("at most"),
+                        "{reason}"
+                    );
+                }
+                other => panic!("unexpected {other:?}"),
+            }
+        }
     }
 
     #[test]
