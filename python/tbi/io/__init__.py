@@ -5,8 +5,11 @@ All readers return a :class:`ModeData` in SI units, mass-normalised.
 
 from __future__ import annotations
 
+import inspect
 import os
 from pathlib import Path
+
+from tbi.errors import ModeFileError
 
 from .abaqus import read_abaqus_dat
 from .abaqus_deck import AbaqusDeck, read_abaqus_deck
@@ -62,7 +65,21 @@ def read(path: str | os.PathLike, *, format: str = "auto", **options) -> ModeDat
     readers = _importers()
     if fmt not in readers:
         raise ValueError(f"format: {format!r}, expected 'auto', 'tbi' or one of {sorted(readers)}")
-    return readers[fmt](path, **options)
+    reader = readers[fmt]
+    missing = _missing_options(reader, options)
+    if missing:
+        raise ModeFileError(f"format {fmt!r} needs the import option(s) {', '.join(missing)} (nothing in the "
+                            "file states them; in a scenario give them as import_<option> in [bridge])",
+                            file=str(path), field="format")
+    return reader(path, **options)
+
+
+def _missing_options(reader, options: dict) -> list[str]:
+    """Required keyword-only parameters of an importer that ``options`` does not give."""
+    params = inspect.signature(reader).parameters.values()
+    return [p.name for p in params
+            if p.kind is inspect.Parameter.KEYWORD_ONLY and p.default is inspect.Parameter.empty
+            and p.name not in options]
 
 
 def _importers() -> dict:

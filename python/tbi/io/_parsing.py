@@ -48,11 +48,19 @@ def parse_float(token: str, *, file: str, line: int | None, field: str) -> float
     return value
 
 
+# Node and element labels are stored as int64 (as in the native mode file).
+INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
+
+
 def parse_int(token: str, *, file: str, line: int | None, field: str) -> int:
-    """An integer from one token; raises ``ModeFileError`` naming the location otherwise."""
+    """A 64-bit integer from one token; raises ``ModeFileError`` naming the location otherwise."""
     if not is_int_token(token.strip()):
         raise ModeFileError(f"not an integer: {token!r}", file=file, line=line, field=field)
-    return int(token)
+    value = int(token)
+    if not INT64_MIN <= value <= INT64_MAX:
+        raise ModeFileError(f"{token.strip()} is outside the 64-bit integer range", file=file, line=line,
+                            field=field)
+    return value
 
 
 def looks_numeric(token: str) -> bool:

@@ -34,7 +34,16 @@ import numpy as np
 
 from tbi.errors import ModeFileError
 from tbi.io._assembly import AxesSpec, RawModes, build_mode_data, match_nodes
-from tbi.io._parsing import is_int_token, looks_numeric, parse_float, parse_int, read_text_lines, squeeze
+from tbi.io._parsing import (
+    INT64_MAX,
+    INT64_MIN,
+    is_int_token,
+    looks_numeric,
+    parse_float,
+    parse_int,
+    read_text_lines,
+    squeeze,
+)
 from tbi.io.abaqus_deck import AbaqusDeck, read_abaqus_deck
 from tbi.io.modedata import ModeData, NodeSet, SetKind
 from tbi.io.node_selection import NodeSelector
@@ -301,6 +310,9 @@ def _parse_dat(lines: list[str], file: str) -> _DatContents:
             v = parse_float(tok, file=file, line=lineno, field=c or "value")
             if c:
                 vals[c] = v
+        if not INT64_MIN <= label <= INT64_MAX:
+            raise ModeFileError(f"node label {label} is outside the 64-bit integer range", file=file,
+                                line=lineno, field="NODE")
         nid = label
         if nid in mode.values:
             prev_line, prev = mode.values[nid]

@@ -106,6 +106,10 @@ def _iter_cards(path: Path, depth: int = 0):
             yield "data", text, str(path), lineno
 
 
+# A *NSET, GENERATE range longer than this is a typo, not a bridge model.
+MAX_GENERATED_NODES = 10_000_000
+
+
 def read_abaqus_deck(path: str | Path) -> AbaqusDeck:
     """Read nodes and node sets of an ABAQUS/CalculiX input deck.
 
@@ -216,12 +220,15 @@ def read_abaqus_deck(path: str | Path) -> AbaqusDeck:
                 if step <= 0 or b < a:
                     raise ModeFileError(f"GENERATE {a}, {b}, {step} is empty", file=file, line=line,
                                         field=f"*NSET {set_name}")
+                if (b - a) // step + 1 > MAX_GENERATED_NODES:
+                    raise ModeFileError(f"GENERATE {a}, {b}, {step} makes {(b - a) // step + 1} labels, more than "
+                                        f"{MAX_GENERATED_NODES}", file=file, line=line, field=f"*NSET {set_name}")
                 add_to_sets([set_name], list(range(a, b + 1, step)))
                 continue
             members: list[int] = []
             for t in tokens:
                 if is_int_token(t):
-                    members.append(int(t))
+                    members.append(parse_int(t, file=file, line=line, field=f"*NSET {set_name}"))
                 elif t.upper() in nsets and t.upper() not in unresolved:
                     members.extend(nsets[t.upper()])
                 else:

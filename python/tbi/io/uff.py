@@ -270,6 +270,11 @@ def _first_bad_line(data: bytes, starts: list[int] | None, k: int) -> int | None
 
 
 def _check_164(dset: dict, usys: UnitSystem, file: str, line: int | None) -> None:
+    for key in ("length", "force"):
+        factor = float(dset[key])
+        if not (math.isfinite(factor) and factor > 0.0):
+            raise ModeFileError(f"dataset 164 {key} factor {factor:g} must be finite and positive", file=file,
+                                line=None if line is None else line + 3, field=f"164 {key}")
     length_m = 1.0 / float(dset["length"])
     force_n = 1.0 / float(dset["force"])
     if not math.isclose(length_m, usys.length_m, rel_tol=1e-6):
@@ -282,9 +287,28 @@ def _check_164(dset: dict, usys: UnitSystem, file: str, line: int | None) -> Non
                             field="164 force")
 
 
+def _labels(values, file: str, line: int | None, field: str) -> np.ndarray:
+    """Node labels from pyuff's floats: whole numbers in the int64 range, or a ModeFileError."""
+    labels = np.asarray(values, dtype=float).ravel()
+    ok = np.isfinite(labels) & (labels == np.round(labels)) & (np.abs(labels) < 2.0**63)
+    if not np.all(ok):
+        k = int(np.nonzero(~ok)[0][0])
+        raise ModeFileError(f"node label {labels[k]!r} is not a 64-bit integer", file=file, line=line, field=field)
+    return labels.astype(np.int64)
+
+
+def _same_lengths(dset: dict, keys: list[str], file: str, line: int | None, what: str) -> None:
+    """Refuses per-node columns of unequal length (a node record cut short)."""
+    lengths = {k: np.asarray(dset[k]).size for k in keys}
+    if len(set(lengths.values())) > 1:
+        detail = ", ".join(f"{k} {n}" for k, n in lengths.items())
+        raise ModeFileError(f"{what}: the node records are incomplete (values per column: {detail}); the file "
+                            "is truncated or a record is cut short", file=file, line=line, field=what)
+
+
 def _nodes_2411(dset: dict, file: str, line: int | None) -> tuple[np.ndarray, np.ndarray]:
-    ids_f = np.asarray(dset["node_nums"], dtype=float)
-    ids = ids_f.astype(np.int64)  # pyuff returns labels as floats
+    _same_lengths(dset, ["node_nums", "x", "y", "z", "def_cs", "disp_cs"], file, line, "2411")
+    ids = _labels(dset["node_nums"], file, line, "node_nums")  # pyuff returns labels as floats
     xyz = np.column_stack([dset["x"], dset["y"], dset["z"]]).astype(float)
     for key in ("def_cs", "disp_cs"):
         cs = np.asarray(dset[key], dtype=float)
@@ -339,7 +363,8 @@ def _mode_55(dset: dict, file: str, line: int | None, missing_modal_mass: str):
     if float(dset.get("modal_damp_his", 0.0)) != 0.0:
         log.warning("%s: mode %d hysteretic damping %g ignored (only the viscous ratio is used)",
                     file, n, float(dset["modal_damp_his"]))
-    nodes = np.asarray(dset["node_nums"]).astype(np.int64)
+    _same_lengths(dset, ["node_nums"] + [f"r{k + 1}" for k in range(len(comps))], file, line, f"55 mode {n}")
+    nodes = _labels(dset["node_nums"], file, line, "node_nums")
     vals = np.column_stack([np.asarray(dset[f"r{k + 1}"], dtype=float) for k in range(len(comps))])
     bad = np.nonzero(~np.all(np.isfinite(vals), axis=1))[0]
     if bad.size:

@@ -63,6 +63,8 @@ def read_csv_channels(path: str | Path, columns: Sequence[str], fs_hz: float, *,
         raise InputError("data file not found", file=str(path)) from None
     except UnicodeDecodeError as e:
         raise InputError(f"not UTF-8 text ({e.reason})", file=str(path)) from None
+    except OSError as e:  # a folder, no permission, ...
+        raise InputError(f"cannot read the data file: {e.strerror or e}", file=str(path)) from None
     body = [(i + 1, line) for i, line in enumerate(lines) if line.strip() and not line.lstrip().startswith("#")]
     if not body:
         raise InputError("no header row (the file is empty or only comments)", file=str(path))
@@ -123,6 +125,15 @@ def _place_on_grid(values: np.ndarray, times: np.ndarray, fs_hz: float, path: Pa
                    column: str) -> np.ndarray:
     """Rows at their sample index k = round((t − t₀)·fs); absent indices become NaN rows."""
     k_float = (times - times[0]) * fs_hz
+    # One gap longer than all the samples present is a typo in the time column, not a dropout:
+    # placing it on the grid would make a record of mostly NaN (and its size is unbounded).
+    missing = np.diff(k_float) - 1.0
+    bad = np.flatnonzero(missing > times.size)
+    if bad.size:
+        i = int(bad[0]) + 1
+        raise InputError(f"time {float(times[i])!r} s follows {float(times[i - 1])!r} s: a gap of {missing[i - 1]:.6g} missing "
+                         f"samples at {fs_hz:g} Hz, more than the {times.size} samples in the file (a typo in the "
+                         "time column?)", file=str(path), line=linenos[i], field=column)
     k = np.rint(k_float).astype(np.int64)
     off = np.abs(k_float - k)
     bad = np.flatnonzero(off > GRID_TOLERANCE)

@@ -17,13 +17,16 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import os
+import select
+import signal
 from pathlib import Path
 from typing import Iterable
 
 import numpy as np
 
 from tbi.errors import InputError
-from tbi.measure.passage import Passage, Sensor, TrainInfo
+from tbi.measure.passage import Passage, Sensor, TrainInfo, unsafe_name_reason
 from tbi.measure.units import QUANTITIES, direction_sign, to_si_factor
 
 FORMAT = "tbi.passages/1"
@@ -37,6 +40,55 @@ def _h5py():
     return h5py
 
 
+# libhdf5 can spin for ever decoding a corrupt attribute (a variable-length string whose
+# global heap is damaged) and cannot be interrupted from Python; the attributes are therefore
+# first read in a forked child that is killed if it does not finish in time.
+METADATA_TIMEOUT_S = 1.0
+
+
+def _read_all_attributes(path: Path) -> None:
+    h5py = _h5py()
+    with h5py.File(path, "r") as fh:
+        def visit(_name, node):
+            for key in node.attrs:
+                node.attrs[key]
+        for key in fh.attrs:
+            fh.attrs[key]
+        fh.visititems(visit)
+
+
+def _check_metadata_reads(path: Path, timeout_s: float = METADATA_TIMEOUT_S) -> None:
+    """Refuses an archive whose groups and attributes cannot be read within ``timeout_s``.
+
+    The child is forked with ``os.fork`` (not multiprocessing) so that this also works inside
+    daemonic worker processes; it reports nothing, only whether it finished.
+    """
+    if not hasattr(os, "fork"):  # pragma: no cover - Windows: read without the guard
+        return
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # child: read, then leave without running the parent's cleanup
+        os.close(read_end)
+        try:
+            _read_all_attributes(path)
+        except BaseException:  # the parent's own read reports it with its named error
+            pass
+        finally:
+            os.write(write_end, b"1")
+            os._exit(0)
+    os.close(write_end)
+    try:
+        finished = bool(select.select([read_end], [], [], timeout_s)[0])
+        if not finished:
+            os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+    finally:
+        os.close(read_end)
+    if not finished:
+        raise InputError(f"corrupt HDF5 file: reading its groups and attributes did not finish in {timeout_s:g} s",
+                         file=str(path))
+
+
 def _text(v) -> str:
     return v.decode() if isinstance(v, bytes) else str(v)
 
@@ -47,6 +99,7 @@ def read_hdf5(path: str | Path, ids: Iterable[str] | None = None) -> list[Passag
     path = Path(path)
     if not path.exists():
         raise InputError("file not found", file=str(path))
+    _check_metadata_reads(path)
     try:
         fh = h5py.File(path, "r")
     except OSError as e:
@@ -89,6 +142,8 @@ def _attr(path: Path, node, key: str, kind: type, *, default=...):
 
 
 def _read_one(path: Path, g, name: str) -> Passage:
+    if (reason := unsafe_name_reason(name)) is not None:
+        raise InputError(f"passage id {reason}", file=str(path), field=g.name)
     fs = _attr(path, g, "fs_hz", float)
     if fs <= 0:
         raise InputError(f"must be > 0, got {fs}", file=str(path), field=f"{g.name}.fs_hz")
@@ -126,6 +181,8 @@ def _read_one(path: Path, g, name: str) -> Passage:
                          field=ds.name)
     sensors, factors = [], []
     for sid in order:
+        if (reason := unsafe_name_reason(sid)) is not None:
+            raise InputError(f"sensor id {reason}", file=str(path), field=f"{ds.name}.sensors")
         if "sensors" not in g or sid not in g["sensors"]:
             raise InputError(f"no sensor group for column {sid!r}", file=str(path), field=f"{g.name}/sensors/{sid}")
         sg = g["sensors"][sid]

@@ -20,6 +20,23 @@ from tbi.measure.gaps import Gap, find_gaps
 from tbi.measure.units import DIRECTIONS, QUANTITIES, direction_sign
 
 
+def unsafe_name_reason(name: str) -> str | None:
+    """Why ``name`` (a passage or sensor id) cannot be part of a file name, or None if it can.
+
+    Ids name the files written for them (``<id>.toml``, ``overlay_<id>.png``): a path
+    separator, a ``..`` or a control character would put them outside the output folder.
+    """
+    if not isinstance(name, str) or not name.strip():
+        return f"must be a non-empty string, got {name!r}"
+    if "/" in name or "\\" in name:
+        return f"{name!r} contains a path separator; ids become file names"
+    if name in (".", "..") or name.startswith("."):
+        return f"{name!r} starts with '.'; ids become file names"
+    if any(ord(c) < 32 or ord(c) == 127 for c in name):
+        return f"{name!r} contains a control character; ids become file names"
+    return None
+
+
 @dataclass(frozen=True)
 class Sensor:
     """One measured channel.
@@ -47,8 +64,9 @@ class Sensor:
     description: str = ""
 
     def __post_init__(self) -> None:
-        if not isinstance(self.id, str) or not self.id.strip():
-            raise ValueError(f"sensor id must be a non-empty string, got {self.id!r}")
+        reason = unsafe_name_reason(self.id)
+        if reason is not None:
+            raise ValueError(f"sensor id {reason}")
         if self.quantity not in QUANTITIES:
             raise ValueError(f"sensor {self.id}: quantity {self.quantity!r}, expected one of {', '.join(QUANTITIES)}")
         if self.direction.upper() not in DIRECTIONS:
@@ -137,6 +155,9 @@ class Passage:
     gaps: tuple[Gap, ...] = field(init=False)
 
     def __post_init__(self) -> None:
+        reason = unsafe_name_reason(self.id)
+        if reason is not None:
+            raise ValueError(f"passage id {reason}")
         self.sensors = tuple(self.sensors)
         data = np.asarray(self.data, dtype=float)
         if data.ndim == 1:

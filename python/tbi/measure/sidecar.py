@@ -40,11 +40,12 @@ from pathlib import Path
 
 import numpy as np
 
+from tbi.errors import InputError
 from tbi.measure._toml import TomlFile
 from tbi.measure.csv_data import read_csv_channels, write_csv_channels
-from tbi.measure.passage import Passage, Sensor, TrainInfo
-from tbi.measure.units import DIRECTIONS, QUANTITIES, direction_sign, to_si_factor
+from tbi.measure.passage import Passage, Sensor, TrainInfo, unsafe_name_reason
 from tbi.measure.uff58 import read_uff_channels, write_uff_channels
+from tbi.measure.units import DIRECTIONS, QUANTITIES, direction_sign, to_si_factor
 
 log = logging.getLogger(__name__)
 
@@ -70,6 +71,8 @@ def read_passage(path: str | Path) -> Passage:
     if fmt != FORMAT:
         raise f.error(f"{fmt!r}: expected {FORMAT!r}", "format")
     pid = f.string(doc, "id", default=f.path.stem)
+    if (reason := unsafe_name_reason(pid)) is not None:
+        raise f.error(reason, "id")
     fs = f.number(doc, "fs_hz", positive=True)
     data_name = f.string(doc, "data")
     data_path = (f.path.parent / data_name).resolve()
@@ -136,6 +139,8 @@ def read_passage(path: str | Path) -> Passage:
 def _sensor(f: TomlFile, s: dict, i: int) -> tuple[Sensor, str, float]:
     f.check_keys(s, _SENSOR_KEYS, table="sensor", index=i)
     sid = f.string(s, "id", table="sensor", index=i)
+    if (reason := unsafe_name_reason(sid)) is not None:
+        raise f.error(reason, "id", "sensor", i)
     quantity = f.string(s, "quantity", table="sensor", index=i, choices=tuple(QUANTITIES))
     unit = f.string(s, "unit", table="sensor", index=i)
     try:
@@ -176,6 +181,8 @@ def write_passage(passage: Passage, directory: str | Path, *, data_format: str =
     suffix = {"csv": ".csv", "uff": ".uff"}.get(data_format)
     if suffix is None:
         raise ValueError(f"data_format: {data_format!r}, expected 'csv' or 'uff'")
+    if (reason := unsafe_name_reason(passage.id)) is not None:
+        raise InputError(f"passage id {reason}", field="id")
     sidecar = directory / f"{passage.id}.toml"
     data_path = directory / f"{passage.id}{suffix}"
     for p in (sidecar, data_path):

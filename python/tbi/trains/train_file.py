@@ -154,6 +154,10 @@ def _axle_tables_form(reader: _Reader, doc: dict) -> tuple[list[float], list[flo
     return positions, loads, origins
 
 
+#: Most cars a train file may lay out (the longest freight trains have a few hundred).
+MAX_CARS = 1000
+
+
 def _car_tables_form(reader: _Reader, doc: dict, gravity_m_s2: float,
                      ) -> tuple[list[float], list[float], list[_Origin]]:
     """``[[car]]`` tables laid front to back, each repeated ``count`` times.
@@ -164,6 +168,7 @@ def _car_tables_form(reader: _Reader, doc: dict, gravity_m_s2: float,
     """
     positions, loads, origins = [], [], []
     car_front_m = 0.0
+    n_cars = 0
     for i, car in enumerate(reader.tables(doc["car"], key="car")):
         prefix = f"car[{i}]."
         where = {"table": "car", "index": i}
@@ -178,6 +183,10 @@ def _car_tables_form(reader: _Reader, doc: dict, gravity_m_s2: float,
         if isinstance(count, bool) or not isinstance(count, int) or count < 1:
             raise reader.error(f"must be a whole number >= 1, got {count!r}", key="count",
                                field=prefix + "count", **where)
+        n_cars += count
+        if n_cars > MAX_CARS:
+            raise reader.error(f"{count!r} cars make {n_cars} in the train, more than {MAX_CARS}",
+                               key="count", field=prefix + "count", **where)
         length = reader.number(car["length_m"], key="length_m", field=prefix + "length_m",
                                positive=True, **where)
         in_car = reader.numbers(car["axle_positions_m"], key="axle_positions_m",
