@@ -155,3 +155,6 @@ def quasi_static_peaks_py(bridge: ModalBridge, outputs: OutputPoints, *, train: 
 def sos_filtfilt(sos: npt.NDArray[np.float64], x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """Zero-phase filtering of the columns of x (n_samples, n_channels) by second-order sections
     sos (n_sections, 6), as scipy.signal.sosfiltfilt(sos, x, axis=0)."""
+
+def _panic_inside_guard(detached: bool) -> None:
+    """Test hook: panics inside the binding's panic guard; raises tbi.errors.SimulationError."""

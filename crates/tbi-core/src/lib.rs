@@ -12,6 +12,7 @@
 //!   recurrence for piecewise-linear loads).
 //! - [`passage`]: one train passage over the bridge at one speed, with moving loads (TLM).
 //! - [`coupling`]: one passage of a multibody train coupled to the bridge (VBI, seed 002 Eq. 8).
+//! - [`limits`]: the speed, step and memory limits of one run, checked before the first step.
 //! - [`rules`]: code rules for the mode cut-off and the time step, and the warnings they raise.
 //!
 //! Units are SI (m, kg, s, N, rad); frequencies are Hz at the edges and rad/s inside.
@@ -21,6 +22,7 @@ pub mod coupling;
 pub mod error;
 pub mod integrate;
 pub mod irregularity;
+pub mod limits;
 pub mod modal;
 pub mod passage;
 pub mod rules;

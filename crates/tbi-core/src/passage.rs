@@ -259,6 +259,14 @@ pub(crate) fn validate(
             return Err(Error::invalid("x_start", x, "must be finite [m]"));
         }
     }
+    crate::limits::check_run(&crate::limits::RunExtent {
+        speed,
+        dt: opts.dt,
+        tail_s: opts.tail_s,
+        loaded_length: track.extent(bridge).1 - track.extent(bridge).0,
+        n_modes: bridge.n_modes(),
+        stored_per_step: 4 * bridge.n_modes() + 3 * outputs.len(),
+    })?;
     if let Method::Newmark { gamma, beta } = opts.method {
         check_newmark_step(bridge, gamma, beta, opts.dt)?;
     }

@@ -5,6 +5,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::wrap_pyfunction;
 use tbi_core::Error;
 
 /// Instantiates `tbi.errors.<class_name>(reason, **kwargs)`.
@@ -54,7 +55,13 @@ pub fn to_py(py: Python<'_>, err: Error) -> PyErr {
                 ),
             ],
         ),
-        Error::InvalidParameter { .. } => PyValueError::new_err(err.to_string()),
+        // A ScenarioError is a ValueError, so callers catching ValueError still do.
+        Error::InvalidParameter { ref name, .. } => {
+            let e = tbi_error(py, "ScenarioError", err.to_string(), vec![]);
+            // The message already names the parameter; the attribute lets code find it.
+            let _ = e.value(py).setattr("field", name.as_str());
+            e
+        }
         Error::NonFinite { .. } => tbi_error(py, "SimulationError", err.to_string(), vec![]),
         Error::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(err.to_string())
@@ -123,4 +130,25 @@ pub fn run_detached<T: Send>(
             ))
         }
     }
+}
+
+/// Panics inside [`guarded`] (or [`run_detached`] when `detached`): the hook of the test that
+/// a panic in a binding entry reaches Python as `tbi.errors.SimulationError`, not an abort.
+#[pyfunction]
+#[pyo3(name = "_panic_inside_guard")]
+fn panic_inside_guard(py: Python<'_>, detached: bool) -> PyResult<()> {
+    if detached {
+        run_detached(py, || -> Result<(), Error> {
+            panic!("deliberate panic (detached)")
+        })
+    } else {
+        guarded(py, || -> PyResult<()> {
+            panic!("deliberate panic (guarded)")
+        })
+    }
+}
+
+/// Adds the test hook to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(panic_inside_guard, m)?)
 }

@@ -18,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sweep::register(m)?;
     irregularity::register(m)?;
     vbi::register(m)?;
+    errors::register(m)?;
     Ok(())
 }

@@ -125,6 +125,14 @@ impl RunKernel for MovingLoadSweep<'_> {
             ));
         }
         let t = &self.trains[run.train];
+        crate::limits::check_run(&crate::limits::RunExtent {
+            speed: run.speed,
+            dt: self.opts.dt,
+            tail_s: self.opts.tail_s,
+            loaded_length: t.track.extent(self.bridge).1 - t.track.extent(self.bridge).0,
+            n_modes: self.bridge.n_modes(),
+            stored_per_step: 0,
+        })?;
         let (x0, nt, t_exit) = self.layout(run);
         let dt = self.opts.dt;
         let table = self.table(run.train);
