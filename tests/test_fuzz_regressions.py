@@ -155,11 +155,12 @@ def test_read_names_missing_import_options(case):
     folder, _ = case("info-format-ansys")
     with pytest.raises(ModeFileError, match="units, coordinates"):
         tbi.io.read(folder / "prnsol_u.txt", format="ansys")
-    with pytest.raises(ModeFileError, match="'units'|units"):
-        tbi.io.read(folder / "prnsol_u.txt", format="uff")
+    with pytest.raises(ModeFileError, match="needs the import option.* units"):
+        tbi.io.read(folder / "prnsol_u.txt", format="abaqus")
 
 
 def test_uff_truncated_node_record(case):
+    pytest.importorskip("pyuff")
     folder, _ = case("uff55-node-count-mismatch")
     with pytest.raises(ModeFileError) as err:
         tbi.io.read_uff(folder / "modes.uff", units="SI")
@@ -167,6 +168,7 @@ def test_uff_truncated_node_record(case):
 
 
 def test_uff_zero_unit_factor(case):
+    pytest.importorskip("pyuff")
     folder, _ = case("uff55-zero-unit-factor")
     with pytest.raises(ModeFileError) as err:
         tbi.io.read_uff(folder / "modes.uff", units="SI")
