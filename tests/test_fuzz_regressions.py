@@ -29,7 +29,6 @@ from tbi.errors import (
 )
 
 FUZZ = Path(__file__).parent / "data" / "fuzz"
-UNIFYING = "scenario reader being unified"
 
 
 @pytest.fixture
@@ -297,10 +296,9 @@ def test_scenario_ansys_without_units(case):
 
     folder, _ = case("scenario-ansys-without-units")
     with pytest.raises(InputError, match="units"):
-        load_scenario(folder / "scenario.toml").bridge()
+        load_scenario(folder / "scenario.toml").bridges[0].load()
 
 
-@pytest.mark.xfail(strict=True, reason=UNIFYING)
 @pytest.mark.parametrize("name, field", [
     ("scenario-files-not-strings", "files"),
     ("scenario-modes-not-a-string", "modes"),
@@ -316,7 +314,6 @@ def test_scenario_wrong_types(case, name, field):
     assert e.file and e.file.endswith("scenario.toml") and e.line is not None and field in (e.field or ""), str(e)
 
 
-@pytest.mark.xfail(strict=True, reason=UNIFYING)
 def test_scenario_not_utf8(case):
     from tbi.scenario import load_scenario
 
@@ -326,7 +323,6 @@ def test_scenario_not_utf8(case):
     assert err.value.file.endswith("scenario.toml") and "UTF-8" in str(err.value)
 
 
-@pytest.mark.xfail(strict=True, reason=UNIFYING)
 def test_sweep_not_utf8(case):
     from tbi.sweep.config import load_sweep_config
 
@@ -336,7 +332,6 @@ def test_sweep_not_utf8(case):
     assert err.value.file.endswith("sweep.toml") and "UTF-8" in str(err.value)
 
 
-@pytest.mark.xfail(strict=True, reason=UNIFYING)
 def test_scenario_import_paths_are_relative_to_the_scenario(case, capsys, monkeypatch, tmp_path):
     folder, spec = case("scenario-import-paths-from-cwd")
     elsewhere = tmp_path / "elsewhere"

@@ -147,6 +147,19 @@ def _natural_sorted(names):
     return sorted(names, key=lambda s: [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", s)])
 
 
+#: Importer options that name files (tbi.io.read_ansys_listing, read_abaqus_dat).
+IMPORT_PATH_OPTIONS = frozenset({"coordinates", "set_list", "rotations", "deck"})
+
+
+def _string_list(r: "_Reader", doc: dict, table: str, key: str) -> list[str]:
+    """``doc[key]`` as a list of strings (one string is a list of one)."""
+    v = doc.get(key, [])
+    v = [v] if isinstance(v, str) else v
+    if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+        raise r.error(f"must be a string or a list of strings, got {v!r}", table, key)
+    return v
+
+
 class _Reader:
     """Checks of the values of one file, each error naming its file, line and field."""
 
@@ -183,8 +196,14 @@ class _Reader:
         return v
 
     def bridge_options(self, doc: dict, table: str) -> dict:
-        out: dict = {"format": str(doc.get("format", "auto")),
-                     "import_options": {k[len("import_"):]: v for k, v in doc.items() if k.startswith("import_")}}
+        imports = {k[len("import_"):]: v for k, v in doc.items() if k.startswith("import_")}
+        for name in IMPORT_PATH_OPTIONS & imports.keys():
+            # Files named in the file are relative to it, wherever tbi is run from.
+            value = imports[name]
+            if not isinstance(value, str):
+                raise self.error(f"must be a file name (a string), got {value!r}", table, f"import_{name}")
+            imports[name] = self.path.parent / value
+        out: dict = {"format": str(doc.get("format", "auto")), "import_options": imports}
         if "units" in doc:
             out["import_options"]["units"] = doc["units"]
         if "damping" in doc:
@@ -220,9 +239,7 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
 
     bridges = _bridges(r, doc, base)
     trains = doc.get("trains", {})
-    names, files = trains.get("names", []), trains.get("files", [])
-    names = [names] if isinstance(names, str) else names
-    files = [files] if isinstance(files, str) else files
+    names, files = _string_list(r, trains, "trains", "names"), _string_list(r, trains, "trains", "files")
     if not names and not files:
         raise r.error("a sweep needs [trains] names = [...] and/or files = [...]", "trains", "names")
 
@@ -420,11 +437,15 @@ def _bridges(r: _Reader, doc: dict, base: Path) -> list[BridgeSource]:
         b = doc["bridge"]
         if "modes" not in b:
             raise r.error("a sweep needs [bridge] modes = \"file\"", "bridge", "modes")
+        if not isinstance(b["modes"], str):
+            raise r.error(f"must be a file name (a string), got {b['modes']!r}", "bridge", "modes")
         p = (base / b["modes"]).resolve()
         return [BridgeSource(name=p.stem, path=p, **r.bridge_options(b, "bridge"))]
     inv = doc["inventory"]
     if "folder" not in inv:
         raise r.error("an inventory needs folder = \"dir\" (of mode files)", "inventory", "folder")
+    if not isinstance(inv["folder"], str):
+        raise r.error(f"must be a folder name (a string), got {inv['folder']!r}", "inventory", "folder")
     folder = (base / inv["folder"]).resolve()
     if not folder.is_dir():
         raise r.error(f"{folder} is not a folder", "inventory", "folder")
@@ -446,7 +467,7 @@ def _speeds(r: _Reader, speeds: dict) -> np.ndarray:
         if not isinstance(vals, list) or not vals:
             raise r.error("must be a non-empty list of speeds [km/h]", "speeds", "values_kmh")
         for i, v in enumerate(vals):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (np.isfinite(v) and v > 0):
                 raise r.error(f"speed #{i + 1} must be a positive number [km/h], got {v!r}", "speeds", "values_kmh")
         out = np.array(vals, dtype=float)
     elif {"start_kmh", "stop_kmh", "step_kmh"} <= speeds.keys():
