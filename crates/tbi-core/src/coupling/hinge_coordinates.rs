@@ -28,7 +28,7 @@
 
 use nalgebra::DMatrix;
 
-use super::lane_kernels::{sadd, Lanes, ZERO};
+use super::run_value::{sadd, Lanes, ZERO};
 use crate::vehicle::{DofMap, VehicleMatrices};
 
 /// Relative size below which an entry of a transformed block is cancellation residue.
@@ -644,14 +644,14 @@ mod tests {
     }
 
     /// The public accessors return the seed's x_v: `VbiStepper::vehicle_state` of a run in
-    /// q against the same run in the seed's DOFs, and `LaneStepper::vehicle_acceleration` of
-    /// a one-run batch against the single run, after 1500 steps (HSLM-A10 on the bridge),
-    /// to 1e-6 of the largest value (the round-off spread of ẍ_v, see above).
+    /// q against the same run in the seed's DOFs, after 1500 steps (HSLM-A10 on the bridge),
+    /// to 1e-6 of the largest value (the round-off spread of ẍ_v, see above); and
+    /// `LaneStepper::vehicle_acceleration` of a one-run batch equal to the single run's.
     #[test]
     fn the_steppers_report_the_seed_vehicle_dofs() {
-        use crate::coupling::lanes::{LaneRun, LaneStepper};
         use crate::coupling::passage::plan_run;
         use crate::coupling::{CoupledOperators, VbiStepper};
+        use crate::coupling::{LaneRun, LaneStepper};
         let (bridge, outputs) = span();
         let tr = train("HSLM-A10");
         let profile = IrregularityProfile::zero();
@@ -677,11 +677,11 @@ mod tests {
             geo: plan.geo,
             profile: &profile,
         }];
-        let mut lanes = LaneStepper::new(&ops, &tr, &runs).unwrap();
+        let mut lanes = LaneStepper::batch(&ops, &tr, &runs).unwrap();
         for _ in 0..1500 {
             q.advance().unwrap();
             x.advance().unwrap();
-            lanes.advance();
+            lanes.advance().unwrap();
         }
         let gap = |a: &[f64], b: &[f64]| {
             let peak = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -698,5 +698,7 @@ mod tests {
         let gaps = [gap(&xq, xx), gap(&vq, vx), gap(&aq, ax), gap(&lane, &aq)];
         eprintln!("x_v, ẋ_v, ẍ_v in q vs seed, lanes vs single: {gaps:?}");
         assert!(gaps.iter().all(|g| *g < 1e-6), "{gaps:?}");
+        // A lane does the single run's operations: the same bits.
+        assert_eq!(gaps[3], 0.0);
     }
 }

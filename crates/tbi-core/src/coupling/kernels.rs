@@ -7,13 +7,17 @@
 //! matrix, the projections and the p × p Cholesky have AVX2 intrinsics versions instead
 //! (module `avx2`). The arithmetic is the same on every path (four explicit partial sums, no fused
 //! multiply-add, the same order of operations per entry), so results do not depend on the
-//! machine; a test compares the paths bit for bit.
+//! machine; a test compares the paths bit for bit. The portable bodies are generic over the
+//! stepper's value ([`RunValue`]): on a batch of runs in lanes they do, per lane, exactly
+//! what they do on one run.
 //!
 //! The blocks are small (p ≈ 10 contact rows, n_m = 25 modes on the benchmark), so loop
 //! overhead, not arithmetic, is what costs: the AVX2 products take four columns per pass (one
 //! load of the shared vector for four products, four independent sums), the Cholesky runs
 //! whole 4-wide chunks over a padded row instead of a remainder loop per row, and the column
 //! sums take four columns per pass over the output.
+
+use super::run_value::RunValue;
 
 /// `out[r] = Σ_j cols[r n + j] v[j]` for r < p (p dot products of length n).
 #[inline(always)]
@@ -90,27 +94,40 @@ unsafe fn combine_avx2(
     combine_generic(cols, n, p, alpha, coef, out)
 }
 
+/// [`project`] on any [`RunValue`] (the portable body; the same sums as the AVX2 one).
 #[inline(always)]
-fn project_generic(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
+pub(super) fn project_generic<T: RunValue>(cols: &[T], n: usize, p: usize, v: &[T], out: &mut [T]) {
     let v = &v[..n];
     for (o, col) in out[..p].iter_mut().zip(cols.chunks_exact(n)) {
         *o = dot(col, v);
     }
 }
 
+/// [`combine`] on any [`RunValue`].
 #[inline(always)]
-fn combine_generic(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], out: &mut [f64]) {
+pub(super) fn combine_generic<T: RunValue>(
+    cols: &[T],
+    n: usize,
+    p: usize,
+    alpha: f64,
+    coef: &[T],
+    out: &mut [T],
+) {
     let (out, cols, coef) = (&mut out[..n], &cols[..n * p], &coef[..p]);
     let mut blocks = cols.chunks_exact(4 * n);
     let mut coefs = coef.chunks_exact(4);
     for (block, c) in (&mut blocks).zip(&mut coefs) {
-        let c = [alpha * c[0], alpha * c[1], alpha * c[2], alpha * c[3]];
+        let c = [c[0], c[1], c[2], c[3]].map(|c| c.scale(alpha));
         let (x0, rest) = block.split_at(n);
         let (x1, rest) = rest.split_at(n);
         let (x2, x3) = rest.split_at(n);
         // Column after column, as four single passes would (the same sums, one pass).
-        for ((((o, a0), a1), a2), a3) in out.iter_mut().zip(x0).zip(x1).zip(x2).zip(x3) {
-            *o = (((*o + c[0] * a0) + c[1] * a1) + c[2] * a2) + c[3] * a3;
+        for ((((o, &a0), &a1), &a2), &a3) in out.iter_mut().zip(x0).zip(x1).zip(x2).zip(x3) {
+            *o = o
+                .add(c[0].mul(a0))
+                .add(c[1].mul(a1))
+                .add(c[2].mul(a2))
+                .add(c[3].mul(a3));
         }
     }
     for (&c, col) in coefs
@@ -118,29 +135,38 @@ fn combine_generic(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], o
         .iter()
         .zip(blocks.remainder().chunks_exact(n))
     {
-        let c = alpha * c;
-        for (o, x) in out.iter_mut().zip(col) {
-            *o += c * x;
+        let c = c.scale(alpha);
+        for (o, &x) in out.iter_mut().zip(col) {
+            *o = o.add(c.mul(x));
         }
     }
 }
 
+/// [`gram`] on any [`RunValue`].
 #[inline(always)]
-fn gram_generic(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &mut [f64], ps: usize) {
+pub(super) fn gram_generic<T: RunValue>(
+    a: &[T],
+    b: &[T],
+    n: usize,
+    p: usize,
+    add: &[T],
+    z: &mut [T],
+    ps: usize,
+) {
     check_gram(a, b, n, p, add, z, ps);
     for r in 0..p {
         let ar = &a[r * n..(r + 1) * n];
         let zr = &mut z[r * ps..r * ps + r + 4];
         for s in 0..=r {
-            zr[s] = add[r * ps + s] + dot(ar, &b[s * n..(s + 1) * n]);
+            zr[s] = add[r * ps + s].add(dot(ar, &b[s * n..(s + 1) * n]));
         }
-        zr[r + 1..].fill(0.0);
+        zr[r + 1..].fill(T::ZERO);
     }
 }
 
 /// The sizes [`gram`] relies on.
 #[inline(always)]
-fn check_gram(a: &[f64], b: &[f64], n: usize, p: usize, add: &[f64], z: &[f64], ps: usize) {
+fn check_gram<T>(a: &[T], b: &[T], n: usize, p: usize, add: &[T], z: &[T], ps: usize) {
     assert!(
         ps >= padded_stride(p)
             && z.len() >= p * ps
@@ -192,42 +218,60 @@ fn factor_rows(
     inv_diag: &mut [f64],
     col: &mut [f64],
 ) -> bool {
-    assert!(
-        rows >= pivots
-            && ps >= padded_stride(rows)
-            && z.len() >= rows * ps
-            && col.len() >= 2 * (rows + 3)
-            && inv_diag.len() >= pivots,
-        "cholesky: buffers too short"
-    );
+    check_factor(z.len(), pivots, rows, ps, inv_diag.len(), col.len());
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above); sizes checked above.
         return unsafe { avx2::cholesky(z, pivots, rows, ps, inv_diag, col) };
     }
-    cholesky_generic(z, pivots, rows, ps, inv_diag, col)
+    cholesky_generic(z, pivots, rows, ps, inv_diag, col) == 0
 }
 
+/// The sizes the factorisation relies on (`pivots` pivots of `rows` rows, row stride `ps`).
 #[inline(always)]
-fn cholesky_generic(
-    z: &mut [f64],
+pub(super) fn check_factor(
+    z: usize,
+    pivots: usize,
+    rows: usize,
+    ps: usize,
+    inv_diag: usize,
+    col: usize,
+) {
+    assert!(
+        rows >= pivots
+            && ps >= padded_stride(rows)
+            && z >= rows * ps
+            && col >= 2 * (rows + 3)
+            && inv_diag >= pivots,
+        "cholesky: buffers too short"
+    );
+}
+
+/// [`factor_rows`] on any [`RunValue`] (sizes checked by the caller): the mask of the lanes
+/// whose matrix is not positive definite. A failed lane's pivot is taken as 1 and the
+/// others go on (its numbers are not used); a single run stops at its first bad pivot.
+#[inline(always)]
+pub(super) fn cholesky_generic<T: RunValue>(
+    z: &mut [T],
     p: usize,
     rows: usize,
     ps: usize,
-    inv_diag: &mut [f64],
-    col: &mut [f64],
-) -> bool {
+    inv_diag: &mut [T],
+    col: &mut [T],
+) -> u32 {
+    let mut failed = 0;
     for k in 0..p {
-        let d = z[k * ps + k];
-        if !(d > 0.0 && d < f64::INFINITY) {
-            return false;
+        let (d, bad) = z[k * ps + k].positive_or_one();
+        failed |= bad;
+        if T::WIDTH == 1 && failed != 0 {
+            return failed;
         }
         let root = d.sqrt();
-        let inv = 1.0 / root;
+        let inv = T::splat(1.0).div(root);
         z[k * ps + k] = root;
         inv_diag[k] = inv;
         for i in k + 1..rows {
-            let v = z[i * ps + k] * inv;
+            let v = z[i * ps + k].mul(inv);
             z[i * ps + k] = v;
             col[i] = v;
         }
@@ -241,12 +285,12 @@ fn cholesky_generic(
                 .zip(col[k + 1..k + 1 + len].chunks_exact(4))
             {
                 for t in 0..4 {
-                    zc[t] -= lik * lc[t];
+                    zc[t] = zc[t].sub(lik.mul(lc[t]));
                 }
             }
         }
     }
-    true
+    failed
 }
 
 /// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`] (row stride `ps`).
@@ -264,53 +308,53 @@ pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, ps: usize, x: &mut 
 
 /// `x = L⁻ᵀ x` with the factor of [`cholesky`] (the second half of [`cholesky_solve`]).
 #[inline(always)]
-pub fn cholesky_backward(l: &[f64], inv_diag: &[f64], p: usize, ps: usize, x: &mut [f64]) {
+pub fn cholesky_backward<T: RunValue>(l: &[T], inv_diag: &[T], p: usize, ps: usize, x: &mut [T]) {
     let (x, inv_diag) = (&mut x[..p], &inv_diag[..p]);
     let row = |i: usize| &l[i * ps..i * ps + i];
     // Lᵀ x = y from the last row: once x_i is known, take its column of Lᵀ (row i of L)
     // out of the rows above.
     for i in (0..p).rev() {
         let (head, rest) = x.split_at_mut(i);
-        let xi = rest[0] * inv_diag[i];
+        let xi = rest[0].mul(inv_diag[i]);
         rest[0] = xi;
         for (h, &lij) in head.iter_mut().zip(row(i)) {
-            *h -= lij * xi;
+            *h = h.sub(lij.mul(xi));
         }
     }
 }
 
 /// Sum with four independent partial sums (for the finiteness check of a step).
 #[inline]
-pub fn sum(a: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
+pub fn sum<T: RunValue>(a: &[T]) -> T {
+    let mut acc = [T::ZERO; 4];
     let chunks = a.chunks_exact(4);
-    let tail: f64 = chunks.remainder().iter().sum();
+    let tail = chunks.remainder().iter().fold(T::ZERO, |s, &v| s.add(v));
     for c in chunks {
         for k in 0..4 {
-            acc[k] += c[k];
+            acc[k] = acc[k].add(c[k]);
         }
     }
-    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+    acc[0].add(acc[2]).add(acc[1].add(acc[3])).add(tail)
 }
 
 /// Dot product with four independent partial sums (SIMD lanes; hides the add latency).
 #[inline(always)]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub fn dot<T: RunValue>(a: &[T], b: &[T]) -> T {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0; 4];
+    let mut acc = [T::ZERO; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
         for k in 0..4 {
-            acc[k] += x[k] * y[k];
+            acc[k] = acc[k].add(x[k].mul(y[k]));
         }
     }
-    let mut tail = 0.0;
-    for (x, y) in ra.iter().zip(rb) {
-        tail += x * y;
+    let mut tail = T::ZERO;
+    for (&x, &y) in ra.iter().zip(rb) {
+        tail = tail.add(x.mul(y));
     }
-    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+    acc[0].add(acc[2]).add(acc[1].add(acc[3])).add(tail)
 }
 
 /// The products that dominate the step, by AVX2 intrinsics: four dot products per pass
@@ -637,7 +681,7 @@ mod tests {
                 let (mut i1, mut i2) = (vec![0.0; p], vec![0.0; p]);
                 let (mut c1, mut c2) = (vec![0.0; 2 * (p + 3)], vec![0.0; 2 * (p + 3)]);
                 assert!(cholesky(&mut z2, p, ps, &mut i1, &mut c1), "n={n} p={p}");
-                assert!(cholesky_generic(&mut z3, p, p, ps, &mut i2, &mut c2));
+                assert_eq!(cholesky_generic(&mut z3, p, p, ps, &mut i2, &mut c2), 0);
                 // The factor (the lower triangle) and 1/L_kk; the padding after each diagonal
                 // is scratch of either kernel.
                 let lower = |z: &[f64]| -> Vec<f64> {
@@ -680,14 +724,8 @@ mod tests {
             assert!(cholesky_with_rhs(&mut z, p, qs, &mut inv, &mut col));
             let mut portable = original.clone();
             let (mut inv_p, mut col_p) = (vec![0.0; p], vec![0.0; 2 * (p + 4)]);
-            assert!(cholesky_generic(
-                &mut portable,
-                p,
-                p + 1,
-                qs,
-                &mut inv_p,
-                &mut col_p
-            ));
+            let failed = cholesky_generic(&mut portable, p, p + 1, qs, &mut inv_p, &mut col_p);
+            assert_eq!(failed, 0);
             let kept = |z: &[f64]| -> Vec<f64> {
                 let factor = (0..p).flat_map(|r| z[r * qs..=r * qs + r].to_vec());
                 factor.chain(z[p * qs..p * qs + p].to_vec()).collect()

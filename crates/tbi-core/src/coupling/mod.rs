@@ -6,8 +6,9 @@
 //! - [`passage`]: [`simulate_vbi`], one passage with [`VbiOptions`], giving a [`VbiResponse`]
 //!   (bridge response at the output points, vehicle DOF histories, car-body accelerations,
 //!   wheel–rail forces, static wheel loads);
-//! - [`stepper`]: [`VbiStepper`], the coupled step itself, usable on its own (e.g. by a sweep
-//!   kernel that keeps only peaks); [`operators`]: the constant blocks it needs, of which
+//! - [`stepper`]: [`VbiStepper`], the coupled step itself, written once over a
+//!   [`run_value::RunValue`]: one run (`f64`, [`simulate_vbi`]) or a batch of runs side by side
+//!   in SIMD lanes ([`LaneStepper`], the sweep kernel); [`operators`]: the constant blocks it needs, of which
 //!   the train's ([`vehicle_operators`]) are built once per train and step and shared;
 //! - [`newmark`], [`sparse`], [`sparse_cholesky`]: Newmark constants, compressed train
 //!   matrices and the sparse factor of the vehicle block.
@@ -39,13 +40,12 @@
 pub mod frequency_bound;
 pub mod hinge_coordinates;
 pub mod kernels;
-pub mod lane_kernels;
-pub mod lanes;
 pub mod newmark;
 pub mod operators;
 pub mod passage;
 pub mod rail_table;
 pub mod row_groups;
+pub mod run_value;
 pub mod sparse;
 pub mod sparse_cholesky;
 pub mod stepper;
@@ -56,7 +56,7 @@ pub use frequency_bound::CoupledFrequencyBound;
 pub use newmark::NewmarkConstants;
 pub use operators::CoupledOperators;
 pub use passage::{simulate_vbi, VbiOptions, VbiResponse, VehicleHistory, STANDARD_HALF_GAUGE};
-pub use stepper::{RunGeometry, VbiStepper};
+pub use stepper::{LaneRun, LaneStepper, RunGeometry, VbiStepper};
 pub use vbi_train::VbiTrain;
 pub use vehicle_operators::VehicleOperators;
 

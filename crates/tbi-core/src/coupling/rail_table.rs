@@ -10,7 +10,7 @@
 //! ([`RailLine::shape_at`], [`RailLine::slope_at`] at the nodes return them exactly), so the
 //! shapes equal `RailLine::shape_at` (tested).
 
-use super::lane_kernels::{lanes_at, mul, Lanes, LANES};
+use super::run_value::{lanes_at, mul, Lanes, LANES};
 use crate::modal::RailLine;
 
 /// Nodal values and slopes of one rail line, `[node][value | slope][mode]`.
@@ -156,58 +156,6 @@ pub fn bounce_row(
     }
 }
 
-impl RailTable {
-    /// ψ_j at each lane's own point (`at[l]`, zero for `None`), for every mode: `out[j][l]`.
-    /// Each lane's row is formed as [`RailTable::shape`] forms it (contiguous over the modes,
-    /// so it vectorises; the same arithmetic) into `scratch` (4 n_m), then the four rows are
-    /// interleaved into lane vectors (whole-vector stores).
-    #[inline(always)]
-    pub fn shape_lanes(
-        &self,
-        at: &[Option<RailPoint>; LANES],
-        scratch: &mut [f64],
-        out: &mut [Lanes],
-    ) {
-        let nm = self.n_modes;
-        let (out, scratch) = (&mut out[..nm], &mut scratch[..LANES * nm]);
-        for (p, row) in at.iter().zip(scratch.chunks_exact_mut(nm)) {
-            self.shape(*p, row);
-        }
-        let (s0, rest) = scratch.split_at(nm);
-        let (s1, rest) = rest.split_at(nm);
-        let (s2, s3) = rest.split_at(nm);
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = [s0[j], s1[j], s2[j], s3[j]];
-        }
-    }
-}
-
-/// The two Φ rows of one contact slot of every lane, as [`wheelset_rows`] per lane (same
-/// arithmetic, no scaled copy): z row ½(ψ_r + ψ_l) into `rows[..n_m]`, θx row
-/// (ψ_l − ψ_r)/l_v into `rows[n_m..2 n_m]`; zero for a lane without a wheelset there.
-#[inline(always)]
-pub fn wheelset_rows_lanes(
-    right: &RailTable,
-    right_at: &[Option<RailPoint>; LANES],
-    left: &RailTable,
-    left_at: &[Option<RailPoint>; LANES],
-    inv_lv: Lanes,
-    scratch: &mut [f64],
-    rows: &mut [Lanes],
-) {
-    let nm = right.n_modes;
-    let (z, t) = rows[..2 * nm].split_at_mut(nm);
-    right.shape_lanes(right_at, scratch, z);
-    left.shape_lanes(left_at, scratch, t);
-    for (zj, tj) in z.iter_mut().zip(t.iter_mut()) {
-        let (r, l) = (*zj, *tj);
-        for k in 0..LANES {
-            zj[k] = 0.5 * (r[k] + l[k]);
-            tj[k] = (l[k] - r[k]) * inv_lv[k];
-        }
-    }
-}
-
 /// The two rails of a track whose rail lines have the same nodes (rails output at the same
 /// stations, the usual case): the half-sum ½(ψ_r + ψ_l) and the difference ψ_l − ψ_r of their
 /// nodal values and slopes. A wheelset's z and θx rows (seed 002 Eq. 6 on Eq. 7) are then one
@@ -285,25 +233,6 @@ impl RailPairTable {
             (z[j], t[j], zs[j], ts[j]) = (zj, tj, zj * d_inv[j], tj * d_inv[j]);
         }
     }
-
-    /// [`RailPairTable::rows`] without the scaled copy, for one contact slot of every lane
-    /// (`at[l]`, zero rows for `None`): z row into `rows[..n_m]`, θx row into `rows[n_m..]`.
-    #[inline(always)]
-    pub fn rows_lanes(
-        &self,
-        at: &[Option<RailPoint>; LANES],
-        inv_lv: Lanes,
-        scratch: &mut [f64],
-        rows: &mut [Lanes],
-    ) {
-        let nm = self.half_sum.n_modes;
-        let (z, t) = rows[..2 * nm].split_at_mut(nm);
-        self.half_sum.shape_lanes(at, scratch, z);
-        self.diff.shape_lanes(at, scratch, t);
-        for tj in t.iter_mut() {
-            *tj = mul(*tj, inv_lv);
-        }
-    }
 }
 
 /// `w₀ b₀ + w₁ b₁ + w₂ b₂ + w₃ b₃` over `b_k[j..j + 4]`, lane by lane, summed left to right
@@ -325,13 +254,12 @@ fn hermite(w: [f64; 4], b: [&[f64]; 4], j: usize) -> Lanes {
 
 #[cfg(test)]
 mod tests {
-    use super::super::lane_kernels::ZERO;
     use super::*;
 
-    /// The lane writers give each lane the rows of the single-run functions at its own point,
-    /// and zero rows to a lane without a wheelset in the slot.
+    /// The half-sum and difference tables give the rows of the two rails (rounding apart),
+    /// and every row writer gives zero rows where a wheelset is off the rails.
     #[test]
-    fn lane_rows_equal_the_single_run_rows() {
+    fn pair_rows_equal_the_two_rail_rows() {
         let x = vec![0.0, 0.4, 1.1, 1.5, 2.5, 3.0];
         let nm = 6;
         let shape = |x: f64, j: usize| ((j + 1) as f64 * x).sin() + 0.1 * j as f64;
@@ -344,53 +272,23 @@ mod tests {
         let left = RailLine::new("l", x, left_values, None, nm).unwrap();
         let (tr, tl) = (RailTable::new(&right), RailTable::new(&left));
         let pair = RailPairTable::new(&tr, &tl).expect("same nodes");
-        let d_inv = vec![1.0; nm];
-        // Lane 3 has no wheelset in the slot; lane 1 is past the end of the rails.
-        let pos = [Some(0.2), Some(2.9), Some(1.3), None];
-        let locate = |t: &RailTable| -> [Option<RailPoint>; LANES] {
-            std::array::from_fn(|l| {
-                pos[l].and_then(|x| t.locate(if l == 1 { x + 2.5 } else { x }, &mut 0))
-            })
-        };
-        let (at_r, at_l) = (locate(&tr), locate(&tl));
-        let inv_lv = [0.7, 0.7, 0.5, 0.7];
-        let mut rows_l = vec![ZERO; 2 * nm];
-        let mut scratch = vec![0.0; LANES * nm];
-        wheelset_rows_lanes(&tr, &at_r, &tl, &at_l, inv_lv, &mut scratch, &mut rows_l);
-        let mut bounce_l = vec![ZERO; nm];
-        tr.shape_lanes(&at_r, &mut scratch, &mut bounce_l);
-        let mut pair_l = vec![ZERO; 2 * nm];
-        pair.rows_lanes(&at_r, inv_lv, &mut scratch, &mut pair_l);
-        for l in 0..LANES {
+        let d_inv: Vec<f64> = (0..nm).map(|j| 1.0 / (1.0 + j as f64)).collect();
+        for pos in [0.2, 2.9, 1.3, 5.4] {
+            let (at_r, at_l) = (tr.locate(pos, &mut 0), tl.locate(pos, &mut 0));
             let (mut rows, mut scaled) = (vec![0.0; 2 * nm], vec![0.0; 2 * nm]);
-            wheelset_rows(
-                &tr,
-                at_r[l],
-                &tl,
-                at_l[l],
-                inv_lv[l],
-                &d_inv,
-                &mut rows,
-                &mut scaled,
-            );
-            let mut bounce = vec![0.0; nm];
-            bounce_row(&tr, at_r[l], &d_inv, &mut bounce, &mut scaled);
+            wheelset_rows(&tr, at_r, &tl, at_l, 0.7, &d_inv, &mut rows, &mut scaled);
             let (mut prow, mut pscaled) = (vec![0.0; 2 * nm], vec![0.0; 2 * nm]);
-            pair.rows(at_r[l], inv_lv[l], &d_inv, &mut prow, &mut pscaled);
+            pair.rows(at_r, 0.7, &d_inv, &mut prow, &mut pscaled);
+            let (mut bounce, mut bscaled) = (vec![1.0; nm], vec![1.0; nm]);
+            bounce_row(&tr, at_r, &d_inv, &mut bounce, &mut bscaled);
             for j in 0..2 * nm {
-                assert_eq!(rows_l[j][l], rows[j], "lane {l}, row entry {j}");
-                assert_eq!(pair_l[j][l], prow[j], "lane {l}, pair row entry {j}");
-                // The half-sum and difference tables give the same rows (rounding apart).
-                assert!((prow[j] - rows[j]).abs() <= 1e-15, "lane {l}, entry {j}");
+                assert!((prow[j] - rows[j]).abs() <= 1e-15, "x {pos}, entry {j}");
+                assert_eq!(pscaled[j], prow[j] * d_inv[j % nm]);
             }
-            for j in 0..nm {
-                assert_eq!(bounce_l[j][l], bounce[j]);
-            }
-            if at_r[l].is_none() {
-                assert!(rows_l.iter().chain(&pair_l).all(|v| v[l] == 0.0));
+            if at_r.is_none() {
+                assert!(rows.iter().chain(&prow).chain(&bounce).all(|&v| v == 0.0));
             }
         }
-        assert!(at_r[1].is_none() && at_r[3].is_none() && at_r[0].is_some());
     }
 
     #[test]

@@ -6,8 +6,8 @@
 
 use nalgebra::DMatrix;
 
-use super::lane_kernels::{sadd, Lanes, ZERO};
 use super::row_groups::RowGroups;
+use super::run_value::RunValue;
 
 /// A constant sparse matrix in compressed sparse row (CSR) form.
 #[derive(Debug, Clone, PartialEq)]
@@ -251,121 +251,89 @@ impl SparseRows {
     }
 }
 
-/// The same products on lane vectors (one value per run of a lane batch, see
-/// [`super::lane_kernels`]): the matrix entry is broadcast, so one pass over the stored
-/// entries serves every lane.
+/// The same products on any [`RunValue`] (one run, or a batch of runs in lanes): per lane the
+/// operations of the `f64` products above, in the same order (each row summed from 0 in its
+/// stored order), so a lane's numbers equal those of its run stepped alone.
 impl SparseRows {
-    /// `Σ_j A[i, j] x[j]` per lane.
+    /// `Σ_j A[i, j] x[j]` in lane `l` of `x`, as [`SparseRows::row_dot`] sums it.
     ///
     /// # Panics
     /// If `x` is shorter than the number of columns.
     #[inline(always)]
-    pub fn row_dot_lanes(&self, i: usize, x: &[Lanes]) -> Lanes {
+    pub fn row_dot_lane<V: RunValue>(&self, i: usize, x: &[V], l: usize) -> f64 {
         assert!(
             x.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        self.row_dot_lanes_unchecked(i, x)
+        let mut acc = 0.0;
+        for &(j, v) in self.row(i) {
+            // SAFETY: every stored column index is < n_cols <= x.len() (checked above).
+            acc += v * unsafe { x.get_unchecked(j as usize) }.lane(l);
+        }
+        acc
     }
 
+    /// The sum of row `i` over `x` (`x.len() >= n_cols`, checked by the callers).
     #[inline(always)]
-    fn row_dot_lanes_unchecked(&self, i: usize, x: &[Lanes]) -> Lanes {
-        Self::dot_lanes(self.row(i), x)
+    fn row_sum<V: RunValue>(row: &[(u32, f64)], x: &[V]) -> V {
+        let mut acc = V::ZERO;
+        for &(j, v) in row {
+            // SAFETY: every stored column index is < n_cols <= x.len().
+            acc = acc.add(unsafe { *x.get_unchecked(j as usize) }.scale(v));
+        }
+        acc
     }
 
-    /// Two partial sums (even and odd entries), so that two add chains overlap.
-    #[inline(always)]
-    fn dot_lanes(row: &[(u32, f64)], x: &[Lanes]) -> Lanes {
-        let (mut a, mut b) = (ZERO, ZERO);
-        let pairs = row.chunks_exact(2);
-        let rest = pairs.remainder();
-        // SAFETY (both loops): every stored column index is < n_cols <= x.len() (checked by
-        // callers).
-        for pair in pairs {
-            let ((j0, v0), (j1, v1)) = (pair[0], pair[1]);
-            a = sadd(a, v0, unsafe { *x.get_unchecked(j0 as usize) });
-            b = sadd(b, v1, unsafe { *x.get_unchecked(j1 as usize) });
-        }
-        for &(j, v) in rest {
-            a = sadd(a, v, unsafe { *x.get_unchecked(j as usize) });
-        }
-        for l in 0..a.len() {
-            a[l] += b[l];
-        }
-        a
-    }
-
-    /// `y += s · A x` per lane.
+    /// [`SparseRows::mul_add`] on any [`RunValue`].
     ///
     /// # Panics
     /// If `x` is shorter than the number of columns or `y` than the number of rows.
     #[inline(always)]
-    pub fn mul_add_lanes(&self, s: f64, x: &[Lanes], y: &mut [Lanes]) {
+    pub fn mul_add_runs<V: RunValue>(&self, s: f64, x: &[V], y: &mut [V]) {
         assert!(
             x.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
         for (yi, row) in y[..self.n_rows].iter_mut().zip(self.rows()) {
-            *yi = sadd(*yi, s, Self::dot_lanes(row, x));
+            *yi = yi.add(Self::row_sum(row, x).scale(s));
         }
     }
 
-    /// `y[i] = A[i, :] x + c[i]` per lane.
+    /// [`SparseRows::mul_offset`] on any [`RunValue`].
     ///
     /// # Panics
-    /// As for [`SparseRows::mul_add_lanes`], or if `c` is shorter than the number of rows.
+    /// As for [`SparseRows::mul_add_runs`], or if `c` is shorter than the number of rows.
     #[inline(always)]
-    pub fn mul_offset_lanes(&self, x: &[Lanes], c: &[f64], y: &mut [Lanes]) {
+    pub fn mul_offset_runs<V: RunValue>(&self, x: &[V], c: &[f64], y: &mut [V]) {
         assert!(
             x.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
-        for ((yi, ci), row) in y[..self.n_rows]
+        for ((yi, &ci), row) in y[..self.n_rows]
             .iter_mut()
             .zip(&c[..self.n_rows])
             .zip(self.rows())
         {
-            let mut v = Self::dot_lanes(row, x);
-            for vl in v.iter_mut() {
-                *vl += ci;
-            }
-            *yi = v;
+            *yi = Self::row_sum(row, x).add(V::splat(ci));
         }
     }
 
-    /// `y[j] += s · A[i, j] ⊙ x` for every stored entry of row `i` (a scaled row scattered into
-    /// y, per lane).
+    /// [`SparseRows::mul_add_transposed`] on any [`RunValue`] (`y[j] += (s x_i) A[i, j]`).
     ///
     /// # Panics
     /// If `y` is shorter than the number of columns.
     #[inline(always)]
-    pub fn scatter_row_lanes(&self, i: usize, s: f64, x: Lanes, y: &mut [Lanes]) {
-        assert!(
-            y.len() >= self.n_cols,
-            "vector shorter than the matrix has columns"
-        );
-        for &(j, v) in self.row(i) {
-            // SAFETY: j < n_cols <= y.len() (checked above).
-            let yj = unsafe { y.get_unchecked_mut(j as usize) };
-            *yj = sadd(*yj, s * v, x);
-        }
-    }
-
-    /// `y += s · Aᵀ x` per lane.
-    ///
-    /// # Panics
-    /// If `y` is shorter than the number of columns.
-    #[inline(always)]
-    pub fn mul_add_transposed_lanes(&self, s: f64, x: &[Lanes], y: &mut [Lanes]) {
+    pub fn mul_add_transposed_runs<V: RunValue>(&self, s: f64, x: &[V], y: &mut [V]) {
         assert!(
             y.len() >= self.n_cols,
             "vector shorter than the matrix has columns"
         );
         for (xi, row) in x.iter().zip(self.rows()) {
+            let sx = xi.scale(s);
             for &(j, v) in row {
                 // SAFETY: j < n_cols <= y.len() (checked above).
                 let yj = unsafe { y.get_unchecked_mut(j as usize) };
-                *yj = sadd(*yj, s * v, *xi);
+                *yj = yj.add(sx.scale(v));
             }
         }
     }
@@ -450,38 +418,45 @@ mod tests {
     }
 
     /// Each lane of the lane products equals the scalar product of that lane.
+    /// Each lane of the products on lane vectors equals the f64 product of that lane bit
+    /// for bit (the dispatched row groups included).
     #[test]
     fn lane_products_equal_the_scalar_ones() {
-        use super::super::lane_kernels::LANES;
+        use super::super::run_value::{Lanes, LANES, ZERO};
         let m = DMatrix::from_row_slice(
-            3,
+            5,
             4,
-            &[1.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, -3.0, 4.0, 0.0, 5.0],
+            &[
+                1.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, -3.0, 4.0, 0.0, 5.0, 0.3, -0.7, 1.1, 0.9,
+                0.0, 2.5, 0.0, -1.5,
+            ],
         );
         let s = SparseRows::from_dense(&m);
         let x: Vec<Lanes> = (0..4)
-            .map(|i| std::array::from_fn(|l| (i * 3 + l) as f64 - 2.0))
+            .map(|i| std::array::from_fn(|l| ((i * 3 + l) as f64 - 2.0) / 3.0))
             .collect();
-        let xt: Vec<Lanes> = (0..3)
-            .map(|i| std::array::from_fn(|l| (i + l) as f64 * 0.5))
+        let xt: Vec<Lanes> = (0..5)
+            .map(|i| std::array::from_fn(|l| (i + l) as f64 * 0.7 - 1.0))
             .collect();
-        let (mut y, mut yo, mut yt) = (vec![ZERO; 3], vec![ZERO; 3], vec![ZERO; 4]);
-        s.mul_add_lanes(2.0, &x, &mut y);
-        s.mul_offset_lanes(&x, &[1.0, 2.0, 3.0], &mut yo);
-        s.mul_add_transposed_lanes(-1.0, &xt, &mut yt);
+        let c = [1.0, 2.0, 3.0, -0.1, 0.2];
+        let (mut y, mut yo, mut yt) = (vec![ZERO; 5], vec![ZERO; 5], vec![[0.5; LANES]; 4]);
+        s.mul_add_runs(2.0, &x, &mut y);
+        s.mul_offset_runs(&x, &c, &mut yo);
+        s.mul_add_transposed_runs(-1.0, &xt, &mut yt);
         for l in 0..LANES {
             let xl: Vec<f64> = x.iter().map(|v| v[l]).collect();
             let xtl: Vec<f64> = xt.iter().map(|v| v[l]).collect();
-            let (mut ys, mut yts) = (vec![0.0; 3], vec![0.0; 4]);
+            let (mut ys, mut yos, mut yts) = (vec![0.0; 5], vec![0.0; 5], vec![0.5; 4]);
             s.mul_add(2.0, &xl, &mut ys);
+            s.mul_offset(&xl, &c, &mut yos);
             s.mul_add_transposed(-1.0, &xtl, &mut yts);
-            for i in 0..3 {
-                assert_eq!(y[i][l], ys[i]);
-                assert_eq!(yo[i][l], s.row_dot(i, &xl) + [1.0, 2.0, 3.0][i]);
-                assert_eq!(s.row_dot_lanes(i, &x)[l], s.row_dot(i, &xl));
+            for i in 0..5 {
+                assert_eq!(y[i][l].to_bits(), ys[i].to_bits());
+                assert_eq!(yo[i][l].to_bits(), yos[i].to_bits());
+                assert_eq!(s.row_dot_lane(i, &x, l), s.row_dot(i, &xl));
             }
             for j in 0..4 {
-                assert!((yt[j][l] - yts[j]).abs() < 1e-15);
+                assert_eq!(yt[j][l].to_bits(), yts[j].to_bits());
             }
         }
     }

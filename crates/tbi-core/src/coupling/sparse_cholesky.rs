@@ -14,7 +14,7 @@
 
 use nalgebra::DMatrix;
 
-use super::lane_kernels::{sadd, Lanes};
+use super::run_value::RunValue;
 
 /// The strict lower triangle of L (or of Lᵀ read as rows), row by row: row i is
 /// `entries[start[i]..start[i + 1]]`, each `(column, value)`. Both triangular solves are then
@@ -96,16 +96,10 @@ impl Substitution {
         self.finish_with(y, |a, v, b| a - v * b, |a, s| a * s);
     }
 
-    /// [`Substitution::apply`] per lane.
+    /// [`Substitution::apply`] on any [`RunValue`] (per lane the same operations).
     #[inline(always)]
-    fn apply_lanes(&self, y: &mut [Lanes]) {
-        self.apply_with(y, |a, v, b| sadd(a, -v, b), |a, s| a.map(|l| l * s));
-    }
-
-    /// [`Substitution::finish`] per lane.
-    #[inline(always)]
-    fn finish_lanes(&self, y: &mut [Lanes]) {
-        self.finish_with(y, |a, v, b| sadd(a, -v, b), |a, s| a.map(|l| l * s));
+    fn apply_runs<V: RunValue>(&self, y: &mut [V]) {
+        self.apply_with(y, |a, v, b| a.sub(b.scale(v)), |a, s| a.scale(s));
     }
 
     /// The scaling pass, then [`Substitution::finish_with`]; `sub(a, v, b)` = a − v b and
@@ -284,28 +278,22 @@ impl SparseCholesky {
 }
 
 impl SparseCholesky {
-    /// [`SparseCholesky::solve`] on lane vectors (each lane its own right-hand side).
+    /// [`SparseCholesky::forward_ordered`] on any [`RunValue`].
     ///
     /// # Panics
-    /// If `b`, `x` or `work` is shorter than n.
+    /// If `y` is shorter than n.
     #[inline(always)]
-    pub fn solve_lanes(&self, b: &[Lanes], x: &mut [Lanes], work: &mut [Lanes]) {
-        let n = self.n;
-        let (b, x, y) = (&b[..n], &mut x[..n], &mut work[..n]);
-        let order = &self.order[..n];
-        for ((yi, &k), &s) in y.iter_mut().zip(order).zip(&self.lower.scale) {
-            // SAFETY: order holds a permutation of 0..n.
-            *yi = unsafe { *b.get_unchecked(k as usize) };
-            for l in yi.iter_mut() {
-                *l *= s;
-            }
-        }
-        self.lower.finish_lanes(y);
-        self.upper.apply_lanes(y);
-        for (&yi, &k) in y.iter().zip(order) {
-            // SAFETY: as above.
-            unsafe { *x.get_unchecked_mut(k as usize) = yi };
-        }
+    pub fn forward_ordered_runs<V: RunValue>(&self, y: &mut [V]) {
+        self.lower.apply_runs(&mut y[..self.n]);
+    }
+
+    /// [`SparseCholesky::backward_ordered`] on any [`RunValue`].
+    ///
+    /// # Panics
+    /// If `y` is shorter than n.
+    #[inline(always)]
+    pub fn backward_ordered_runs<V: RunValue>(&self, y: &mut [V]) {
+        self.upper.apply_runs(&mut y[..self.n]);
     }
 }
 
@@ -440,14 +428,20 @@ mod tests {
         for i in 0..n {
             assert!((r[i] - b[i]).abs() < 1e-13, "{i}: {} vs {}", r[i], b[i]);
         }
-        // The lane solve gives each lane the scalar solution of its own right-hand side.
-        let bl: Vec<super::super::lane_kernels::Lanes> =
-            b.iter().map(|&v| [v, 2.0 * v, -v, v + 1.0]).collect();
-        let (mut xl, mut wl) = (bl.clone(), bl.clone());
-        f.solve_lanes(&bl, &mut xl, &mut wl);
-        for (l, scale) in [(0, 1.0), (1, 2.0), (2, -1.0)] {
+        // The ordered halves on lane vectors give each lane the f64 halves of its own
+        // right-hand side, bit for bit.
+        let bl: Vec<[f64; 4]> = (0..n)
+            .map(|i| [b[i], 2.0 * b[i], -b[i], b[i] + 1.0])
+            .collect();
+        let mut yl = bl.clone();
+        f.forward_ordered_runs(&mut yl);
+        f.backward_ordered_runs(&mut yl);
+        for l in 0..4 {
+            let mut y: Vec<f64> = bl.iter().map(|v| v[l]).collect();
+            f.forward_ordered(&mut y);
+            f.backward_ordered(&mut y);
             for i in 0..n {
-                assert!((xl[i][l] - scale * x[i]).abs() < 1e-14);
+                assert_eq!(yl[i][l].to_bits(), y[i].to_bits());
             }
         }
         let mut bad = s.clone();

@@ -32,10 +32,10 @@ pub struct VehicleOperators {
     pub(crate) n_w: usize,
     /// [M_v C_v] (n_v × 2n_v) on [u_v; w_v]: the Newmark history term of R_v.
     pub(crate) history_v: SparseRows,
-    /// [`Self::history_v`], [`Self::gravity_v`], [`Self::wheelsets_on_vehicle`] and
-    /// [`Self::vehicle_on_wheelsets`] with the vehicle DOFs (rows and columns) in the
+    /// [`Self::history_v`], P_v, [K_vwᵀ; C_vwᵀ] stacked (2n_w × n_v, rows scattered with
+    /// [T η; T η̇] for Eq. 11) and [`Self::vehicle_on_wheelsets`] with the vehicle DOFs (rows and columns) in the
     /// elimination order of [`Self::s_vv`] (`elimination_rank[i]` = the position of DOF i):
-    /// the single-run step keeps its vehicle state in that order, so it forms P R_v and
+    /// the step keeps its vehicle state in that order, so it forms P R_v and
     /// takes P x_v = L⁻ᵀ (…) without a gather or scatter.
     pub(crate) history_v_eliminated: SparseRows,
     pub(crate) gravity_v_eliminated: Vec<f64>,
@@ -44,8 +44,6 @@ pub struct VehicleOperators {
     pub(crate) elimination_rank: Vec<u32>,
     /// [K_vwᵀ C_vwᵀ] (n_w × 2n_v) on [x_v; ẋ_v]: the vehicle part of the wheelset forces.
     pub(crate) vehicle_on_wheelsets: SparseRows,
-    /// [K_vwᵀ; C_vwᵀ] stacked (2n_w × n_v): rows scattered with [T η; T η̇] for Eq. 11.
-    pub(crate) wheelsets_on_vehicle: SparseRows,
     /// Rows of C_vwᵀ (one per x_w DOF).
     pub(crate) damping_vw_t: SparseRows,
     /// Rows of Aᵀ = (K_vw + a1 C_vw)ᵀ.
@@ -56,11 +54,8 @@ pub struct VehicleOperators {
     /// (second row of seed 002 Eq. 5) take Φ_a ξ, Φ_a ξ̇, Φ_a ξ̈ column by column of the
     /// contact rows, so the wheel forces touch only the wheelsets on the bridge.
     pub(crate) wheelset_columns: SparseRows,
-    /// −P_w.
-    pub(crate) neg_gravity_w: Vec<f64>,
     /// [M_w C_w] (n_w × 2n_w) on [φu; φw] scattered over x_w.
     pub(crate) history_w: SparseRows,
-    pub(crate) gravity_v: Vec<f64>,
     pub(crate) gravity_w: Vec<f64>,
     /// Sparse Cholesky factor of S_vv.
     pub(crate) s_vv: SparseCholesky,
@@ -205,7 +200,6 @@ impl VehicleOperators {
             elimination_rank,
             history_v,
             vehicle_on_wheelsets,
-            wheelsets_on_vehicle,
             damping_vw_t: SparseRows::from_dense_transposed(&m.damping_vw),
             coupling_t,
             wheelset,
@@ -215,8 +209,6 @@ impl VehicleOperators {
                 3 * n_w,
                 |i, j| [&m.stiffness_w, &m.damping_w, &m.mass_w][j / n_w][(i, j % n_w)],
             )),
-            neg_gravity_w: m.gravity_w.iter().map(|g| -g).collect(),
-            gravity_v: m.gravity_v.iter().copied().collect(),
             gravity_w: m.gravity_w.iter().copied().collect(),
             s_vv: factor,
             coupling_forward: SparseRows::from_dense(&forward_t),

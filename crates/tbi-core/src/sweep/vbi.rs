@@ -9,16 +9,17 @@
 //! A sweep computes the runs of a train [`LANES`] at a time ([`RunKernel::run_group`]: one
 //! [`LaneStepper`] over the train's [`CoupledOperators`], built once per train and kept until
 //! its last run), reducing every step to the peaks as it goes; [`RunKernel::run`] computes one
-//! run through [`crate::coupling::simulate_vbi`] (the reference the group path is tested
-//! against).
+//! run through [`crate::coupling::simulate_vbi`] (the same stepper with one run: the group
+//! path is tested to give its peaks bit for bit).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use crate::coupling::lane_kernels::{sadd, Lanes, LANES, ZERO};
-use crate::coupling::lanes::{LaneRun, LaneStepper};
 use crate::coupling::passage::plan_run;
+use crate::coupling::run_value::{Lanes, LANES, ZERO};
+use crate::coupling::sparse::SparseRows;
 use crate::coupling::{simulate_vbi, CoupledOperators, NewmarkConstants, VbiOptions, VbiTrain};
+use crate::coupling::{LaneRun, LaneStepper};
 use crate::error::{Error, Result};
 use crate::irregularity::IrregularityProfile;
 use crate::modal::{ModalBridge, OutputPoints};
@@ -304,7 +305,7 @@ impl<'a> VbiSweep<'a> {
                 profile: p.profile,
             })
             .collect();
-        let mut stepper = match LaneStepper::new(ops, train, &lane_runs) {
+        let mut stepper = match LaneStepper::batch(ops, train, &lane_runs) {
             Ok(s) => s,
             Err(e) => {
                 let message = e.to_string();
@@ -319,11 +320,17 @@ impl<'a> VbiSweep<'a> {
         let (np, nm) = (self.outputs.len(), ops.n_m);
         let map = train.dof_map();
         let bodies = train.car_bodies();
-        // Car-body heights in the stepper's coordinates (q̈ is at hand every step).
-        let expressions: Vec<Vec<(usize, f64)>> = bodies
-            .iter()
-            .map(|&b| ops.coordinates().bounce_expression(map, b))
-            .collect();
+        // Car-body heights as rows over q̈ in the stepper's coordinates and order (q̈ is at
+        // hand every step), the rows simulate_vbi takes.
+        let rank = &ops.vehicle.elimination_rank;
+        let mut heights = nalgebra::DMatrix::zeros(bodies.len(), ops.n_v);
+        for (row, &b) in bodies.iter().enumerate() {
+            for (i, c) in ops.coordinates().bounce_expression(map, b) {
+                heights[(row, rank[i] as usize)] += c;
+            }
+        }
+        let (body_rows, no_offset) = (SparseRows::from_dense(&heights), vec![0.0; bodies.len()]);
+        let mut body_acc = vec![ZERO; bodies.len()];
         let n_wheels = 2 * train.n_wheelsets();
         let static_loads: Vec<f64> = train
             .static_wheel_loads(self.opts.half_gauge)
@@ -354,24 +361,21 @@ impl<'a> VbiSweep<'a> {
         let n_max = planned.iter().map(|(_, p)| p.n_steps).max().unwrap_or(0);
         for n in 0..n_max {
             if n > 0 {
-                stepper.advance();
+                // A batch keeps its failures per lane (lane_error below) and returns Ok.
+                let _ = stepper.advance();
             }
             if n % BLOCK_STEPS == 0 && cancel.load(Ordering::Relaxed) {
                 return None;
             }
             stepper.wheel_forces(&mut forces);
-            let (xi, ai) = stepper.modal_state();
-            let acc_v = stepper.hinge_acceleration();
+            let (xi, _, ai) = stepper.modal_state();
+            body_rows.mul_offset_runs(stepper.hinge_acceleration(), &no_offset, &mut body_acc);
             let mut live = [false; LANES];
             for (l, (_, plan)) in planned.iter().enumerate() {
                 live[l] = n < plan.n_steps && stepper.lane_error(l).is_none();
             }
             // Car-body and wheel-unloading peaks of all lanes at once.
-            for (m, e) in body_max.iter_mut().zip(&expressions) {
-                let mut a = ZERO;
-                for &(i, c) in e {
-                    a = sadd(a, c, acc_v[i]);
-                }
+            for (m, a) in body_max.iter_mut().zip(&body_acc) {
                 for l in 0..LANES {
                     let v = a[l].abs();
                     if live[l] && v > m[l] {
@@ -512,13 +516,9 @@ mod tests {
 
     /// Each record of a sweep (runs stepped four at a time in lanes, of different lengths,
     /// smooth and irregular rails, one lane left empty) holds the peaks of the full VBI response
-    /// of the same run computed alone. The lanes order the same sums differently, so the peaks
-    /// agree to round-off: deck peaks to 1e-9 relative (measured ≤ 2e-11), vehicle peaks to
-    /// 2e-6 (measured ≤ 7e-7). The vehicle bound is looser because ẍ_v comes from differences of
-    /// x_v, which carry the static deflection under gravity: a rounding of x_v is multiplied
-    /// by a0 = 4/dt² and persists in Newmark's acceleration recursion. The same spread appears
-    /// between two single runs whose speeds differ by 4e-16 relative (car-body peaks 2.9e-7,
-    /// deck peaks 2.7e-11, measured when this test was written).
+    /// of the same run computed alone, bit for bit: a lane does exactly the single run's
+    /// operations in the same order (one stepper for both, see `coupling::stepper`), the car
+    /// bodies are the same rows over q̈, and the deck peaks are max |Ψ q| of the same q.
     #[test]
     fn records_equal_peaks_of_simulate_vbi() {
         let (bridge, outputs) = span();
@@ -589,14 +589,7 @@ mod tests {
                 rel_diff(&v.max_wheel_unloading, &unloading),
             ];
             worst = diffs.iter().fold(worst, |a, &b| a.max(b));
-            assert!(
-                diffs[0] < 1e-9 && diffs[1] < 1e-9,
-                "run {i}: deck {diffs:?}"
-            );
-            assert!(
-                diffs[2] < 2e-6 && diffs[3] < 2e-6,
-                "run {i}: vehicle {diffs:?}"
-            );
+            assert_eq!(diffs, [0.0; 4], "run {i}: deck, car bodies, unloading");
             // On smooth rails the unloading stays well below the limits of seed 001 Eq. 17.
             if runs[i].realisation == 0 {
                 assert!(v.max_wheel_unloading.iter().all(|&u| u < 0.6));
