@@ -44,7 +44,7 @@ impl RailTable {
     }
 
     /// Where `x` is, starting the search from `cursor` (updated); `None` off the line.
-    #[inline]
+    #[inline(always)]
     pub fn locate(&self, x: f64, cursor: &mut usize) -> Option<RailPoint> {
         let nodes = &self.x;
         let n = nodes.len();

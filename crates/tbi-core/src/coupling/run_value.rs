@@ -10,6 +10,7 @@
 //! not depend on whether it was stepped alone or in a batch, nor on the batch's other runs.
 
 use super::kernels;
+use super::newmark::NewmarkConstants;
 use super::sparse::SparseRows;
 
 /// Runs stepped together in a batch. Four f64 fill one AVX2 register.
@@ -72,6 +73,33 @@ pub trait RunValue: Copy + std::fmt::Debug + Send + Sync + 'static {
     /// Each lane where 0 < value < ∞, else 1 (so that nothing divides by zero), and the bit
     /// mask of the lanes that were not.
     fn positive_or_one(self) -> (Self, u32);
+
+    /// [`NewmarkConstants::history`] per lane.
+    #[inline(always)]
+    fn newmark_history(nk: &NewmarkConstants, y: Self, v: Self, a: Self) -> (Self, Self) {
+        let (mut u, mut w) = (Self::ZERO, Self::ZERO);
+        for l in 0..Self::WIDTH {
+            (*u.lane_mut(l), *w.lane_mut(l)) = nk.history(y.lane(l), v.lane(l), a.lane(l));
+        }
+        (u, w)
+    }
+
+    /// [`NewmarkConstants::update`] per lane.
+    #[inline(always)]
+    fn newmark_update(
+        nk: &NewmarkConstants,
+        y_new: Self,
+        y: Self,
+        v: Self,
+        a: Self,
+    ) -> (Self, Self) {
+        let (mut vn, mut an) = (Self::ZERO, Self::ZERO);
+        for l in 0..Self::WIDTH {
+            (*vn.lane_mut(l), *an.lane_mut(l)) =
+                nk.update(y_new.lane(l), y.lane(l), v.lane(l), a.lane(l));
+        }
+        (vn, an)
+    }
 
     /// [`kernels::project`].
     #[inline(always)]
@@ -146,15 +174,18 @@ pub trait RunValue: Copy + std::fmt::Debug + Send + Sync + 'static {
         scratch: &mut [f64],
     );
 
-    /// Rows of Φ (and Φ D_b⁻¹) computed one run at a time: `fill(l, rows, scaled)` writes run
-    /// l's values into two f64 slices of `rows.len()`, which become lane l of `rows` and
-    /// `scaled`; `scratch` ≥ 2 WIDTH `rows.len()` values.
-    fn fill_rows(
-        rows: &mut [Self],
-        scaled: &mut [Self],
-        scratch: &mut [f64],
-        fill: impl FnMut(usize, &mut [f64], &mut [f64]),
-    );
+    /// Where run `l` writes its rows of one contact slot, `n` values each of Φ and Φ D_b⁻¹:
+    /// one run writes into `rows` and `scaled` themselves, a batch into its share of
+    /// `scratch` (≥ 2 WIDTH n values), interleaved by [`RunValue::gather_rows`].
+    fn rows_of<'r>(
+        rows: &'r mut [Self],
+        scaled: &'r mut [Self],
+        scratch: &'r mut [f64],
+        l: usize,
+    ) -> (&'r mut [f64], &'r mut [f64]);
+
+    /// The runs' rows written by [`RunValue::rows_of`] into lane vectors (nothing for one run).
+    fn gather_rows(rows: &mut [Self], scaled: &mut [Self], scratch: &[f64]);
 }
 
 impl RunValue for f64 {
@@ -208,6 +239,14 @@ impl RunValue for f64 {
     }
 
     #[inline(always)]
+    fn newmark_history(nk: &NewmarkConstants, y: f64, v: f64, a: f64) -> (f64, f64) {
+        nk.history(y, v, a)
+    }
+    #[inline(always)]
+    fn newmark_update(nk: &NewmarkConstants, y_new: f64, y: f64, v: f64, a: f64) -> (f64, f64) {
+        nk.update(y_new, y, v, a)
+    }
+    #[inline(always)]
     fn project(cols: &[f64], n: usize, p: usize, v: &[f64], out: &mut [f64]) {
         kernels::project(cols, n, p, v, out)
     }
@@ -257,14 +296,16 @@ impl RunValue for f64 {
         kernels::project(m, p, p, x, out)
     }
     #[inline(always)]
-    fn fill_rows(
-        rows: &mut [f64],
-        scaled: &mut [f64],
-        _scratch: &mut [f64],
-        mut fill: impl FnMut(usize, &mut [f64], &mut [f64]),
-    ) {
-        fill(0, rows, scaled)
+    fn rows_of<'r>(
+        rows: &'r mut [f64],
+        scaled: &'r mut [f64],
+        _scratch: &'r mut [f64],
+        _l: usize,
+    ) -> (&'r mut [f64], &'r mut [f64]) {
+        (rows, scaled)
     }
+    #[inline(always)]
+    fn gather_rows(_rows: &mut [f64], _scaled: &mut [f64], _scratch: &[f64]) {}
 }
 
 impl RunValue for Lanes {
@@ -367,21 +408,22 @@ impl RunValue for Lanes {
     }
 
     #[inline(always)]
-    fn fill_rows(
-        rows: &mut [Lanes],
-        scaled: &mut [Lanes],
-        scratch: &mut [f64],
-        mut fill: impl FnMut(usize, &mut [f64], &mut [f64]),
-    ) {
+    fn rows_of<'r>(
+        rows: &'r mut [Lanes],
+        _scaled: &'r mut [Lanes],
+        scratch: &'r mut [f64],
+        l: usize,
+    ) -> (&'r mut [f64], &'r mut [f64]) {
         let n = rows.len();
-        let scratch = &mut scratch[..2 * LANES * n];
-        for (l, run) in scratch.chunks_exact_mut(2 * n).enumerate() {
-            let (r, s) = run.split_at_mut(n);
-            fill(l, r, s);
-        }
-        // Interleaved into lane vectors (whole-vector stores).
+        scratch[2 * n * l..2 * n * (l + 1)].split_at_mut(n)
+    }
+
+    #[inline(always)]
+    fn gather_rows(rows: &mut [Lanes], scaled: &mut [Lanes], scratch: &[f64]) {
+        let n = rows.len();
         let run = |l: usize| &scratch[2 * n * l..2 * n * (l + 1)];
         let (r0, r1, r2, r3) = (run(0), run(1), run(2), run(3));
+        // Whole-vector stores.
         for (j, (o, os)) in rows.iter_mut().zip(scaled[..n].iter_mut()).enumerate() {
             *o = [r0[j], r1[j], r2[j], r3[j]];
             *os = [r0[n + j], r1[n + j], r2[n + j], r3[n + j]];

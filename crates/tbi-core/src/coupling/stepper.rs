@@ -155,11 +155,7 @@ pub(super) fn wheelset_irregularity(
 /// [`NewmarkConstants::history`] of one value (per lane).
 #[inline(always)]
 fn history_of<V: RunValue>(nk: NewmarkConstants, y: V, v: V, a: V) -> (V, V) {
-    let (mut u, mut w) = (V::ZERO, V::ZERO);
-    for l in 0..V::WIDTH {
-        (*u.lane_mut(l), *w.lane_mut(l)) = nk.history(y.lane(l), v.lane(l), a.lane(l));
-    }
-    (u, w)
+    V::newmark_history(&nk, y, v, a)
 }
 
 /// `(u, w)` of every coordinate ([`NewmarkConstants::history`]), as one loop over zipped
@@ -184,11 +180,7 @@ fn update_with_history<V: RunValue>(
     let state = y.iter_mut().zip(v.iter_mut()).zip(a.iter_mut());
     let terms = u.iter_mut().zip(w.iter_mut());
     for ((&yn, ((yi, vi), ai)), (ui, wi)) in y_new.iter().zip(state).zip(terms) {
-        let (mut vn, mut an) = (V::ZERO, V::ZERO);
-        for l in 0..V::WIDTH {
-            (*vn.lane_mut(l), *an.lane_mut(l)) =
-                nk.update(yn.lane(l), yi.lane(l), vi.lane(l), ai.lane(l));
-        }
+        let (vn, an) = V::newmark_update(&nk, yn, *yi, *vi, *ai);
         (*yi, *vi, *ai) = (yn, vn, an);
         (*ui, *wi) = history_of(nk, yn, vn, an);
     }
@@ -805,32 +797,32 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             .unwrap_or(0);
         let per_slot = if self.single_rail { 1 } else { 2 };
         let d_inv = &self.ops.d_b_inv;
-        let (runs, distances) = (&mut self.runs, &self.distances);
-        let (right, left, pair, single_rail) =
-            (&self.right, &self.left, &self.pair, self.single_rail);
         for i in 0..slots {
             let span = per_slot * i * n_m..per_slot * (i + 1) * n_m;
             let (rows, scaled) = (&mut self.phi[span.clone()], &mut self.phi_scaled[span]);
-            V::fill_rows(rows, scaled, &mut self.row_scratch, |l, rows, scaled| {
-                let run = &mut runs[l];
+            for (l, run) in self.runs.iter_mut().enumerate() {
+                let (rows, scaled) = V::rows_of(rows, scaled, &mut self.row_scratch, l);
                 let k = run.active.0 + i;
                 if k >= run.active.1 {
                     rows.fill(0.0);
                     scaled.fill(0.0);
-                    return;
+                    continue;
                 }
-                let x = run.front - distances[k];
+                let x = run.front - self.distances[k];
                 let inv_lv = 0.5 / run.geo.half_gauge;
                 let [cr, cl] = &mut run.cursors[k];
-                if single_rail {
+                let right = &self.right;
+                if self.single_rail {
                     bounce_row(right, right.locate(x, cr), d_inv, rows, scaled);
-                } else if let Some(pair) = pair {
+                } else if let Some(pair) = &self.pair {
                     pair.rows(right.locate(x, cr), inv_lv, d_inv, rows, scaled);
                 } else {
+                    let left = &self.left;
                     let (at_right, at_left) = (right.locate(x, cr), left.locate(x, cl));
                     wheelset_rows(right, at_right, left, at_left, inv_lv, d_inv, rows, scaled);
                 }
-            });
+            }
+            V::gather_rows(rows, scaled, &self.row_scratch);
         }
     }
 
