@@ -44,7 +44,6 @@ impl RailTable {
     }
 
     /// Where `x` is, starting the search from `cursor` (updated); `None` off the line.
-    #[inline(always)]
     pub fn locate(&self, x: f64, cursor: &mut usize) -> Option<RailPoint> {
         let nodes = &self.x;
         let n = nodes.len();
