@@ -1,7 +1,6 @@
 """The native mode file: round trip through the Python writer and the Rust reader, and a clear
 error naming file, line and field for each kind of malformed file."""
 
-import re
 
 import numpy as np
 import pytest

@@ -136,7 +136,6 @@ def test_free_vibration_decays_at_the_modal_damping(bench, bench_train):
     rate = -np.polyfit(t[peaks], np.log(np.abs(q1[peaks])), 1)[0]
     assert rate == pytest.approx(0.01 * 2 * np.pi * 5.0, rel=0.05)
     # The modal coordinates reproduce the point response: w = Σ ψ_j(x) q_j.
-    shapes = bridge.output_points(12.5)
     psi = bridge.rail_shapes("rail", [12.5])[0][0]
     assert np.allclose(r.q @ psi, r.displacement[:, 0], rtol=0, atol=1e-12)
 

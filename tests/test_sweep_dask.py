@@ -4,7 +4,6 @@ killed mid-sweep; the sweep completes with every run stored once, identical to a
 import logging
 import os
 import signal
-from pathlib import Path
 
 import numpy as np
 import pytest

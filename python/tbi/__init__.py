@@ -28,6 +28,6 @@ def __getattr__(name):
     import importlib
 
     if name in {"trains", "fe", "io", "codes", "signal", "plot", "sweep", "cli", "track", "vbi", "indices", "scenario",
-                "measure", "compare", "diagnose", "update", "synth", "track"}:
+                "measure", "compare", "diagnose", "update", "synth"}:
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'tbi' has no attribute {name!r}")

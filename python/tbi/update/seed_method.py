@@ -154,7 +154,7 @@ def minimise_seed(problem: UpdateProblem, x0: np.ndarray, options: SeedOptions |
                 break
             alpha_max = _max_alpha(u, d, opt.max_step)
             f_here = F(u)
-            search = minimize_scalar(lambda a: F(u + a * d), bounds=(0.0, alpha_max), method="bounded",
+            search = minimize_scalar(lambda a, u=u, d=d: F(u + a * d), bounds=(0.0, alpha_max), method="bounded",
                                      options={"xatol": opt.line_search_tol * alpha_max, "maxiter": 100})
             if not search.fun < f_here:
                 if steps_since_restart == 0:

@@ -53,7 +53,7 @@ class SensorGain(_PerSensor):
         dev = float(np.max(np.abs(np.log(g))))
         worst = max(ev.sensor_gains, key=lambda s: abs(np.log(ev.sensor_gains[s])))
         return Screening(float(np.clip(dev / 0.1, 0, 1)),
-                         f"least-squares measured/model amplitude per sensor: "
+                         "least-squares measured/model amplitude per sensor: "
                          + ", ".join(f"{s} {v:.3f}" for s, v in ev.sensor_gains.items()) + f" (largest: {worst})")
 
 
