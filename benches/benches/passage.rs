@@ -54,14 +54,44 @@ fn passage(c: &mut Criterion) {
     for &n_modes in &[3usize, 25] {
         let bridge = bench_bridge(n_modes);
         for &n_points in &[1usize, 75] {
-            let xs: Vec<f64> = (0..n_points).map(|i| L * (i as f64 + 0.5) / n_points as f64).collect();
+            let xs: Vec<f64> = (0..n_points)
+                .map(|i| L * (i as f64 + 0.5) / n_points as f64)
+                .collect();
             let outputs = OutputPoints::along_rail(&bridge.rails()[0], &xs).unwrap();
-            for (label, method) in [("newmark", Method::AVERAGE_ACCELERATION), ("exact", Method::PiecewiseLinearExact)] {
-                let opts = PassageOptions { method, ..Default::default() };
-                let r = simulate_moving_loads(&bridge, &train, Track::new(0, 0), 300.0 / 3.6, &outputs, &opts).unwrap();
-                let id = format!("{label}/{n_modes}modes/{n_points}points/{}steps/{}axles", r.n_steps, train.n_axles());
+            for (label, method) in [
+                ("newmark", Method::AVERAGE_ACCELERATION),
+                ("exact", Method::PiecewiseLinearExact),
+            ] {
+                let opts = PassageOptions {
+                    method,
+                    ..Default::default()
+                };
+                let r = simulate_moving_loads(
+                    &bridge,
+                    &train,
+                    Track::new(0, 0),
+                    300.0 / 3.6,
+                    &outputs,
+                    &opts,
+                )
+                .unwrap();
+                let id = format!(
+                    "{label}/{n_modes}modes/{n_points}points/{}steps/{}axles",
+                    r.n_steps,
+                    train.n_axles()
+                );
                 group.bench_function(BenchmarkId::from_parameter(id), |b| {
-                    b.iter(|| simulate_moving_loads(&bridge, &train, Track::new(0, 0), 300.0 / 3.6, &outputs, &opts).unwrap())
+                    b.iter(|| {
+                        simulate_moving_loads(
+                            &bridge,
+                            &train,
+                            Track::new(0, 0),
+                            300.0 / 3.6,
+                            &outputs,
+                            &opts,
+                        )
+                        .unwrap()
+                    })
                 });
             }
         }

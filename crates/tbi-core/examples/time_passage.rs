@@ -9,7 +9,10 @@ fn main() -> tbi_core::Result<()> {
     let file = ModeFile::read(&args[1])?;
     let bridge = ModalBridge::from_mode_file(&file, 0.01, true)?;
     let outputs = OutputPoints::from_mode_file(&file, &args[2])?;
-    let track = Track::new(bridge.rail_index("rail_left")?, bridge.rail_index("rail_right")?);
+    let track = Track::new(
+        bridge.rail_index("rail_left")?,
+        bridge.rail_index("rail_right")?,
+    );
     let positions: Vec<f64> = (0..40).map(|i| i as f64 * 9.0).collect();
     let train = AxleTrain::new("t", positions, vec![190e3; 40])?;
     let opts = PassageOptions::default();
@@ -19,13 +22,31 @@ fn main() -> tbi_core::Result<()> {
     let t0 = Instant::now();
     let f = tbi_core::passage::moving_load_forces(&bridge, &train, track, speed, x0, opts.dt, n);
     let t1 = Instant::now();
-    let h = tbi_core::integrate::integrate_modal(&f, bridge.n_modes(), &bridge.omegas(), bridge.damping(), opts.dt, opts.method)?;
+    let h = tbi_core::integrate::integrate_modal(
+        &f,
+        bridge.n_modes(),
+        &bridge.omegas(),
+        bridge.damping(),
+        opts.dt,
+        opts.method,
+    )?;
     let t2 = Instant::now();
-    println!("forces {:.2} ms, integrate {:.2} ms ({} steps, {} modes)", (t1 - t0).as_secs_f64() * 1e3, (t2 - t1).as_secs_f64() * 1e3, h.n_steps, h.n_modes);
+    println!(
+        "forces {:.2} ms, integrate {:.2} ms ({} steps, {} modes)",
+        (t1 - t0).as_secs_f64() * 1e3,
+        (t2 - t1).as_secs_f64() * 1e3,
+        h.n_steps,
+        h.n_modes
+    );
     for _ in 0..3 {
         let t0 = Instant::now();
         let r = simulate_moving_loads(&bridge, &train, track, 300.0 / 3.6, &outputs, &opts)?;
-        println!("{} steps x {} points: {:.2} ms", r.n_steps, r.n_points(), t0.elapsed().as_secs_f64() * 1e3);
+        println!(
+            "{} steps x {} points: {:.2} ms",
+            r.n_steps,
+            r.n_points(),
+            t0.elapsed().as_secs_f64() * 1e3
+        );
     }
     Ok(())
 }

@@ -90,7 +90,11 @@ fn peaks_rms(series: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
 
 /// Every 5th value of channel `c` of a `[step][channel]` series.
 fn history(series: &[f64], n: usize, c: usize) -> Vec<f64> {
-    series.chunks_exact(n).step_by(5).map(|row| row[c]).collect()
+    series
+        .chunks_exact(n)
+        .step_by(5)
+        .map(|row| row[c])
+        .collect()
 }
 
 fn add_series(g: &mut Golden, name: &str, series: &[f64], n: usize, c: usize) {
@@ -117,8 +121,14 @@ fn add_vbi(g: &mut Golden, r: &VbiResponse) {
 
 fn add_records(g: &mut Golden, records: &[RunRecord]) {
     for (i, rec) in records.iter().enumerate() {
-        g.insert(format!("run{i}.max_acceleration"), rec.max_acceleration.clone());
-        g.insert(format!("run{i}.max_displacement"), rec.max_displacement.clone());
+        g.insert(
+            format!("run{i}.max_acceleration"),
+            rec.max_acceleration.clone(),
+        );
+        g.insert(
+            format!("run{i}.max_displacement"),
+            rec.max_displacement.clone(),
+        );
         g.insert(
             format!("run{i}.n_steps_t_exit"),
             vec![rec.n_steps as f64, rec.t_exit],
@@ -212,7 +222,10 @@ fn tlm_sweep() -> Golden {
     let list = runs(&[(0, 200.0, 0), (0, 324.0, 0), (1, 300.0, 0), (1, 420.0, 0)]);
     let cancel = AtomicBool::new(false);
     let records = collect(list.len(), |sink| {
-        run_batch(&kernel, &list, Some(2), &cancel, &|i, r| sink(i, r.unwrap())).unwrap();
+        run_batch(&kernel, &list, Some(2), &cancel, &|i, r| {
+            sink(i, r.unwrap())
+        })
+        .unwrap();
     });
     let mut g = Golden::new();
     add_records(&mut g, &records);
@@ -243,7 +256,10 @@ fn vbi_sweep() -> Golden {
     ]);
     let cancel = AtomicBool::new(false);
     let records = collect(list.len(), |sink| {
-        run_batch(&kernel, &list, Some(2), &cancel, &|i, r| sink(i, r.unwrap())).unwrap();
+        run_batch(&kernel, &list, Some(2), &cancel, &|i, r| {
+            sink(i, r.unwrap())
+        })
+        .unwrap();
     });
     let mut g = Golden::new();
     add_records(&mut g, &records);
@@ -320,22 +336,38 @@ const ROUND_OFF: f64 = 1e-12;
 
 #[test]
 fn tlm_newmark_75_points() {
-    check("tlm_newmark_75", tlm("deck", Method::AVERAGE_ACCELERATION), |_| ROUND_OFF);
+    check(
+        "tlm_newmark_75",
+        tlm("deck", Method::AVERAGE_ACCELERATION),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]
 fn tlm_exact_75_points() {
-    check("tlm_exact_75", tlm("deck", Method::PiecewiseLinearExact), |_| ROUND_OFF);
+    check(
+        "tlm_exact_75",
+        tlm("deck", Method::PiecewiseLinearExact),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]
 fn tlm_exact_1_point() {
-    check("tlm_exact_1", tlm("one", Method::PiecewiseLinearExact), |_| ROUND_OFF);
+    check(
+        "tlm_exact_1",
+        tlm("one", Method::PiecewiseLinearExact),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]
 fn tlm_newmark_1_point() {
-    check("tlm_newmark_1", tlm("one", Method::AVERAGE_ACCELERATION), |_| ROUND_OFF);
+    check(
+        "tlm_newmark_1",
+        tlm("one", Method::AVERAGE_ACCELERATION),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]
@@ -345,27 +377,47 @@ fn tlm_sweep_records() {
 
 #[test]
 fn vbi_articulated_smooth_75_points() {
-    check("vbi_hslm_a10_smooth_75", vbi("HSLM-A10", false, 0.25, "deck"), |_| ROUND_OFF);
+    check(
+        "vbi_hslm_a10_smooth_75",
+        vbi("HSLM-A10", false, 0.25, "deck"),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]
 fn vbi_articulated_irregular_75_points() {
-    check("vbi_hslm_a10_rough_75", vbi("HSLM-A10", true, 0.25, "deck"), |_| ROUND_OFF);
+    check(
+        "vbi_hslm_a10_rough_75",
+        vbi("HSLM-A10", true, 0.25, "deck"),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]
 fn vbi_articulated_irregular_1_point_fox_goodwin() {
-    check("vbi_hslm_a10_rough_1_fg", vbi("HSLM-A10", true, 1.0 / 12.0, "one"), |_| ROUND_OFF);
+    check(
+        "vbi_hslm_a10_rough_1_fg",
+        vbi("HSLM-A10", true, 1.0 / 12.0, "one"),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]
 fn vbi_regular_irregular_1_point() {
-    check("vbi_s102_rough_1", vbi("RENFE-S102", true, 0.25, "one"), |_| ROUND_OFF);
+    check(
+        "vbi_s102_rough_1",
+        vbi("RENFE-S102", true, 0.25, "one"),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]
 fn vbi_conventional_smooth_1_point() {
-    check("vbi_metro_smooth_1", vbi("Metro-Type-A-8", false, 0.25, "one"), |_| ROUND_OFF);
+    check(
+        "vbi_metro_smooth_1",
+        vbi("Metro-Type-A-8", false, 0.25, "one"),
+        |_| ROUND_OFF,
+    );
 }
 
 #[test]

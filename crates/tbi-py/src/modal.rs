@@ -206,7 +206,9 @@ impl PyOutputPoints {
     #[getter]
     fn shapes<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         let (np, nm) = (self.inner.len(), self.inner.n_modes());
-        Array2::from_shape_vec((np, nm), self.inner.shapes().to_vec()).expect("shape").into_pyarray(py)
+        Array2::from_shape_vec((np, nm), self.inner.shapes().to_vec())
+            .expect("shape")
+            .into_pyarray(py)
     }
 
     fn select_modes(&self, py: Python<'_>, modes: Vec<usize>) -> PyResult<Self> {

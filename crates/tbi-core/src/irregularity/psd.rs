@@ -565,7 +565,9 @@ mod tests {
     #[test]
     fn band_variance_matches_independent_quadrature() {
         let band = WavelengthBand::d1();
-        let german = TrackPsd::german_high(C::CrossLevel).unwrap().band_variance(&band);
+        let german = TrackPsd::german_high(C::CrossLevel)
+            .unwrap()
+            .band_variance(&band);
         assert!(rel(german, 2.434350105557769e-6) < 1e-9, "{german:e}");
         let aar = TrackPsd::aar(1, C::Alignment).unwrap().band_variance(&band);
         assert!(rel(aar, 2.0264323677510554e-4) < 1e-9, "{aar:e}");
