@@ -1,19 +1,27 @@
 """Type stubs of the compiled core (tbi-core through PyO3). Use the `tbi` package API instead."""
 
 from os import PathLike
-from typing import Any
+from typing import Any, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
+
+# The compiled classes are final: PyO3 pyclasses without `subclass`.
+
+__all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "simulate_moving_loads_py",
+           "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi", "quasi_static_peaks_py",
+           "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain", "simulate_vbi_py",
+           "simulate_vbi"]
 
 __version__: str
 
 def read_mode_file(path: str | PathLike[str]) -> dict[str, Any]: ...
 
+@final
 class ModalBridge:
-    def __init__(self, frequencies_hz: npt.NDArray[np.float64], damping: npt.NDArray[np.float64],
-                 rails: list[tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64],
-                                   npt.NDArray[np.float64] | None]]) -> None: ...
+    def __new__(cls, frequencies_hz: npt.NDArray[np.float64], damping: npt.NDArray[np.float64],
+                rails: list[tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64],
+                                  npt.NDArray[np.float64] | None]]) -> ModalBridge: ...
     @property
     def n_modes(self) -> int: ...
     @property
@@ -28,8 +36,9 @@ class ModalBridge:
     def select_modes(self, modes: list[int]) -> ModalBridge: ...
     def rail_shapes(self, rail: str, x: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
+@final
 class OutputPoints:
-    def __init__(self, labels: list[str], shapes: npt.NDArray[np.float64]) -> None: ...
+    def __new__(cls, labels: list[str], shapes: npt.NDArray[np.float64]) -> OutputPoints: ...
     @property
     def labels(self) -> list[str]: ...
     @property
@@ -44,15 +53,19 @@ def simulate_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, axle_po
                           left_share: float, speed: float, dt: float, method: str, gamma: float, beta: float,
                           tail_s: float, record_modal: bool, x_start: float | None) -> dict[str, Any]: ...
 
+simulate_moving_loads_py = simulate_moving_loads
+
 # ---------------------------------------------------------------- VBI (crates/tbi-py/src/vbi.rs, irregularity.rs)
 
 IRREGULARITY_SPECTRA: list[str]
 
+@final
 class IrregularityProfile:
     """Vertical irregularity of the right (r1, y = -b1) and left (r2, y = +b1) rail [m]."""
     @staticmethod
-    def spectral(spectrum: str, x_start: float, x_end: float, seed: int, band_m: tuple[float, float] = (3.0, 25.0),
-                 harmonics: int | None = None, grid_spacing: float | None = None) -> IrregularityProfile: ...
+    def spectral(spectrum: str, x_start: float, x_end: float, seed: int, band_m: tuple[float, float] = ...,
+                 harmonics: int | None = None, grid_spacing: float | None = None) -> IrregularityProfile:
+        """band_m defaults to (3.0, 25.0) [m] (wavelengths)."""
     @staticmethod
     def measured(x: npt.NDArray[np.float64], z_left: npt.NDArray[np.float64],
                  z_right: npt.NDArray[np.float64]) -> IrregularityProfile: ...
@@ -69,6 +82,7 @@ class IrregularityProfile:
     @property
     def spectral_info(self) -> tuple[str, tuple[float, float], int] | None: ...
 
+@final
 class VbiTrain:
     """A multibody train (seed 002 Eq. 5)."""
     @staticmethod
@@ -91,7 +105,8 @@ class VbiTrain:
     def axle_distances_m(self) -> npt.NDArray[np.float64]: ...
     @property
     def static_axle_loads_n(self) -> npt.NDArray[np.float64]: ...
-    def static_wheel_loads(self, half_gauge: float = 0.7175) -> npt.NDArray[np.float64]: ...
+    def static_wheel_loads(self, half_gauge: float = ...) -> npt.NDArray[np.float64]:
+        """half_gauge defaults to 0.7175 [m]."""
     @property
     def n_vehicle_dofs(self) -> int: ...
     @property
@@ -119,12 +134,14 @@ def simulate_vbi(bridge: ModalBridge, outputs: OutputPoints, train: VbiTrain, *,
     static_wheel_loads (n_w, 2), vehicle_displacement/velocity/acceleration (nt, n_v) when
     record_vehicle, irregularity_seed."""
 
+simulate_vbi_py = simulate_vbi
+
 # ---------------------------------------------------------------- sweeps (crates/tbi-py/src/sweep.rs)
 
 #: (name, axle positions behind the first [m], axle loads [N], left rail, right rail, left share).
-TrainArgs = tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64], str, str, float]
+_TrainArgs: TypeAlias = tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64], str, str, float]
 
-def sweep_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[TrainArgs],
+def sweep_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[_TrainArgs],
                        runs: list[tuple[int, float]], dt: float, method: str, gamma: float, beta: float,
                        tail_s: float, x_start: float | None, lowpass_sos: npt.NDArray[np.float64] | None,
                        n_threads: int | None, on_record: Any) -> dict[str, Any]:
@@ -145,11 +162,11 @@ def sweep_vbi(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[VbiTra
     each finished run; the unloading ΔP/P̄ per wheel in the order of wheel_forces (wheelset,
     [right, left]). Returns {"completed": int}."""
 
-def quasi_static_peaks(bridge: ModalBridge, outputs: OutputPoints, *, train: TrainArgs, dx: float,
+def quasi_static_peaks(bridge: ModalBridge, outputs: OutputPoints, *, train: _TrainArgs, dx: float,
                        x_start: float | None) -> npt.NDArray[np.float64]:
     """(np,) peak quasi-static deflection [m] of a train stepped across by dx [m]."""
 
-def quasi_static_peaks_py(bridge: ModalBridge, outputs: OutputPoints, *, train: TrainArgs, dx: float,
+def quasi_static_peaks_py(bridge: ModalBridge, outputs: OutputPoints, *, train: _TrainArgs, dx: float,
                           x_start: float | None) -> npt.NDArray[np.float64]: ...
 
 def sos_filtfilt(sos: npt.NDArray[np.float64], x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
