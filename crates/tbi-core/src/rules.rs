@@ -1,6 +1,6 @@
 //! Code rules for the mode cut-off and the time step, and the warnings they raise.
 
-/// Highest frequency to consider in the deck-acceleration check [Hz]:
+/// Highest frequency to consider in the deck-acceleration check (Hz):
 /// max(30 Hz, 1.5 f₁, f₃), EN 1990 Annex A2 (A2.4.4.2.1) and EN 1991-2 6.4.6.
 /// `f3` is `None` when the bridge has fewer than three modes.
 pub fn en1990_cutoff_hz(f1: f64, f3: Option<f64>) -> f64 {
@@ -13,7 +13,7 @@ pub fn en1990_cutoff_hz(f1: f64, f3: Option<f64>) -> f64 {
 /// keep it under 0.9 %, which keeps resonance peaks of the sweep in place.
 pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 
-/// Largest recommended time step [s] for modes up to `f_max_hz`.
+/// Largest recommended time step (s) for modes up to `f_max_hz`.
 pub fn recommended_dt(f_max_hz: f64) -> f64 {
     1.0 / (MIN_STEPS_PER_PERIOD * f_max_hz)
 }

@@ -27,7 +27,7 @@ pub struct ModalBridge {
 }
 
 impl ModalBridge {
-    /// From frequencies [Hz], damping ratios [-] and rail lines with the same number of modes.
+    /// From frequencies in Hz, damping ratios and rail lines with the same number of modes.
     pub fn new(frequencies_hz: Vec<f64>, damping: Vec<f64>, rails: Vec<RailLine>) -> Result<Self> {
         let nm = frequencies_hz.len();
         if nm == 0 {
@@ -152,7 +152,7 @@ impl ModalBridge {
         })
     }
 
-    /// The same bridge with other frequencies [Hz] (same shapes).
+    /// The same bridge with other frequencies in Hz (same shapes).
     pub fn with_frequencies(&self, frequencies_hz: Vec<f64>) -> Result<Self> {
         if frequencies_hz.len() != self.n_modes() {
             return Err(Error::invalid(

@@ -201,11 +201,11 @@ impl RailLine {
     pub fn positions(&self) -> &[f64] {
         &self.x
     }
-    /// First node position [m].
+    /// First node position (m).
     pub fn x_start(&self) -> f64 {
         self.x[0]
     }
-    /// Last node position [m].
+    /// Last node position (m).
     pub fn x_end(&self) -> f64 {
         self.x[self.x.len() - 1]
     }

@@ -6,9 +6,9 @@ use crate::error::{Error, Result};
 #[derive(Debug, Clone, PartialEq)]
 pub struct AxleTrain {
     pub name: String,
-    /// Distance of each axle behind the first axle [m]: starts at 0, non-decreasing.
+    /// Distance of each axle behind the first axle (m): starts at 0, non-decreasing.
     positions: Vec<f64>,
-    /// Static axle loads [N], positive (weight acting in −z).
+    /// Static axle loads (N), positive (weight acting in −z).
     loads: Vec<f64>,
 }
 
@@ -68,7 +68,7 @@ impl AxleTrain {
     pub fn n_axles(&self) -> usize {
         self.positions.len()
     }
-    /// First to last axle [m].
+    /// First to last axle (m).
     pub fn length(&self) -> f64 {
         self.positions[self.positions.len() - 1]
     }
