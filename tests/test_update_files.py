@@ -29,11 +29,16 @@ def test_shipped_model_file_is_the_case_model():
 
 
 def test_shipped_measurement_is_reproducible():
-    # viaduct_measured.toml is what viaduct_case.py writes (all digits kept)
+    # viaduct_measured.toml is what viaduct_case.py writes (all digits kept). The modes come from
+    # a LAPACK eigensolve, whose last bits depend on the BLAS kernels the CPU gets (OpenBLAS picks
+    # them per CPU): 3e-14 relative has been seen between machines. 1e-12 is far above that and
+    # far below any change of the model or of the noise (1e-3 and more).
     shipped = read_measured_modes(DATA / "viaduct_measured.toml")
     made = case.measured()
-    np.testing.assert_array_equal(shipped.frequencies_hz, made.frequencies_hz)
-    np.testing.assert_array_equal(shipped.shapes, made.shapes)
+    np.testing.assert_allclose(shipped.frequencies_hz, made.frequencies_hz, rtol=1e-12, atol=0)
+    # Shapes relative to each mode's largest entry: entries near a node have no relative precision.
+    scale = np.abs(made.shapes).max(axis=1, keepdims=True)
+    np.testing.assert_allclose(shipped.shapes / scale, made.shapes / scale, rtol=0, atol=1e-12)
     assert shipped.sensors == made.sensors and shipped.labels == made.labels
 
 
