@@ -1,4 +1,5 @@
 import json
+import os
 import sys
 from pathlib import Path
 from types import SimpleNamespace
@@ -12,6 +13,22 @@ SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 BENCH_JSON = SHARED / "bench" / "ss25_hslm_a1.json"
 REPO = Path(__file__).resolve().parents[1]
 TESTS_DATA = Path(__file__).parent / "data"
+
+
+def pytest_addoption(parser):
+    parser.addoption("--runslow", action="store_true", default=False,
+                     help="also run the tests marked slow (scripts/test.sh and CI do)")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked slow (over ~20 s on 2 cores) are skipped unless --runslow, TBI_RUNSLOW=1 or a
+    -m expression that names the marker (``-m slow`` runs only them)."""
+    if config.getoption("--runslow") or os.environ.get("TBI_RUNSLOW") == "1" or "slow" in config.getoption("-m"):
+        return
+    skip = pytest.mark.skip(reason="slow: run with --runslow (or TBI_RUNSLOW=1, or -m slow)")
+    for item in items:
+        if "slow" in item.keywords:
+            item.add_marker(skip)
 
 
 @pytest.fixture(scope="session")

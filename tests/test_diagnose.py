@@ -11,10 +11,10 @@ with the full catalogue. Asserted, as issue #3 asks:
 * the error falls at least 3× and ends within 1.5× the measured noise floor;
 * on effect-free data no candidate is accepted.
 
-Four passages per case (two fitted, two held out) keep the suite short (about 4 minutes for this
-file on the idle 2-core build machine: each case runs the full catalogue, two or three rounds);
-``pytest -k "not hidden"`` leaves these cases out locally. The benchmark
-(benches/diagnose_bench.py --matrix) runs the same matrix with twelve passages.
+Four passages per case (two fitted, two held out); each case runs the full catalogue, two or
+three rounds. The matrix is marked slow except one single effect (damping), which keeps one
+diagnosis loop in the default run; ``pytest --runslow`` (and scripts/test.sh) runs all of it. The
+benchmark (benches/diagnose_bench.py --matrix) runs the same matrix with twelve passages.
 """
 
 import importlib.util
@@ -36,6 +36,7 @@ N_PASSAGES = 4        # single effects: 2 fitted, 2 held out
 N_PASSAGES_PAIR = 4   # pairs: 2 fitted, 2 held out
 SINGLES = ["vbi", "irregularity", "damping", "stiffness", "added_mass", "eccentric_track", "span_coupling",
            "load_distribution"]
+DEFAULT_RUN_SINGLE = "damping"  # the one recovery case outside the slow marker
 PAIRS = [("stiffness", "damping"), ("added_mass", "eccentric_track"), ("span_coupling", "load_distribution")]
 RESULTS: dict = {}
 
@@ -69,7 +70,8 @@ def _record(name, hidden, diag):
                      "errors": diag.ledger.errors, "reduction": diag.ledger.errors[0] / diag.ledger.errors[-1]}
 
 
-@pytest.mark.parametrize("hidden", SINGLES)
+@pytest.mark.parametrize("hidden", [h if h == DEFAULT_RUN_SINGLE else pytest.param(h, marks=pytest.mark.slow)
+                                    for h in SINGLES])
 def test_hidden_effect_is_found_fitted_and_removed(hidden, tmp_path):
     """One hidden effect: rank 1, parameter within 15 %, error ≥ 3× lower, final ≤ 1.5× noise."""
     camp, diag = _run([hidden], tmp_path, seed=11 + SINGLES.index(hidden))
@@ -85,6 +87,7 @@ def test_hidden_effect_is_found_fitted_and_removed(hidden, tmp_path):
     assert diag.rounds[-1].best is None  # the loop stopped because nothing more was found
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pair", PAIRS, ids=["+".join(p) for p in PAIRS])
 def test_two_hidden_effects_are_untangled(pair, tmp_path):
     """Two hidden effects (hidden pair): the loop adds exactly those two, both parameters within 15 %."""
@@ -98,6 +101,7 @@ def test_two_hidden_effects_are_untangled(pair, tmp_path):
     assert errors[-1] <= 1.5
 
 
+@pytest.mark.slow
 def test_effect_free_data_accept_nothing(tmp_path):
     """No hidden effect: no candidate accepted (the truth still differs in mesh, modes, dt, sensors).
     The model knows the track profile, so every candidate, irregularity included, is screened."""

@@ -226,7 +226,7 @@ class Bridge:
 
     def rail_extent(self, rail: str | None = None) -> tuple[float, float]:
         """(x_start, x_end) [m] of a rail line (default: the track's left rail)."""
-        return tuple(self._core.rail_extent(rail or self.default_track().left))
+        return self._core.rail_extent(rail or self.default_track().left)
 
     def rail_shapes(self, rail: str, x: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
         """Mode shapes ψ (len(x), m) and slopes dψ/dx along a rail line, as the loads see them."""

@@ -122,8 +122,9 @@ class Irregularity:
                                  "(the last axle at the start to the first axle at the end)",
                                  file=str(self.file), field="x_m")
             return prof
+        assert self.spectrum is not None  # no file: validated to name a spectrum
         return _core.IrregularityProfile.spectral(self.spectrum.lower(), float(x_start), float(x_end), int(self.seed),
-                                                  band_m=tuple(float(b) for b in self.band_m),
+                                                  band_m=(float(self.band_m[0]), float(self.band_m[1])),
                                                   harmonics=self.harmonics, grid_spacing=self.grid_spacing_m)
 
     def describe(self) -> dict:
@@ -131,6 +132,7 @@ class Irregularity:
         scale = {} if self.amplitude == 1.0 else {"amplitude": float(self.amplitude)}
         if self.file is not None:
             return {"kind": "measured", "file": str(self.file), **scale}
+        assert self.spectrum is not None  # no file: validated to name a spectrum
         return {**scale, "kind": "spectral", "spectrum": self.spectrum.lower(), "seed": int(self.seed),
                 "band_m": [float(b) for b in self.band_m], "harmonics": self.harmonics,
                 "grid_spacing_m": self.grid_spacing_m}
@@ -188,7 +190,7 @@ def read_profile_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, n
     if tuple(h.strip() for h in header) != PROFILE_COLUMNS:
         raise InputError(f"the header must be {','.join(PROFILE_COLUMNS)}, got {','.join(header)}",
                          file=str(path), line=header_line, field="header")
-    values = []
+    values: list[list[float]] = []
     for number, cells in rows[1:]:
         if len(cells) != 3:
             raise InputError(f"expected 3 values, got {len(cells)}", file=str(path), line=number)

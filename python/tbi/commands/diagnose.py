@@ -31,6 +31,8 @@ def _import_plugin(path: str) -> None:
     if not p.exists():
         raise FileNotFoundError(f"{p}: plugin file not found")
     spec = importlib.util.spec_from_file_location(f"tbi_plugin_{p.stem}", p)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"{p}: not a Python source file")
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import logging
+from typing import Literal, cast
 from pathlib import Path
 
 from tbi.errors import TbiError
@@ -80,7 +81,9 @@ def run_update(args) -> int:
         raise TbiError("refusing to overwrite existing results: " + ", ".join(existing)
                        + " (use --overwrite, or choose another --out)")
     method = args.method or spec.method
-    methods = ("scipy", "seed") if method == "both" else (method,)
+    # argparse and the model file allow only "scipy", "seed" or "both".
+    methods: tuple[Literal["scipy", "seed"], ...] = (
+        ("scipy", "seed") if method == "both" else (cast(Literal["scipy", "seed"], method),))
 
     problem = UpdateProblem(spec.model, measured, spec.variables, spec.settings)
     results = [update_model(spec.model, measured, spec.variables, method=m, problem=problem) for m in methods]

@@ -22,7 +22,10 @@ _SLOPE_TO_THETA_Y = np.array([1.0, -1.0, 1.0, -1.0])
 
 def _by_powers_of_h(h: np.ndarray, coeffs: tuple[np.ndarray, ...]) -> np.ndarray:
     """Σ_k coeffs[k] · h^k for every element: (E,) lengths -> (E, 4, 4)."""
-    return sum(c * (h**k)[..., None, None] for k, c in enumerate(coeffs))
+    out = coeffs[0] * (h**0)[..., None, None]
+    for k in range(1, len(coeffs)):
+        out = out + coeffs[k] * (h**k)[..., None, None]
+    return out
 
 
 # Textbook Hermite matrices in (w1, w1', w2, w2') split by powers of h: K_std·h³/EI = A + B h + C h².

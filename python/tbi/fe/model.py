@@ -256,7 +256,8 @@ class BeamModel:
     """
 
     spans: tuple[Span, ...]
-    supports: tuple[Support, ...] | None = None
+    # None asks for the default supports; __post_init__ replaces it, so a model always has a tuple.
+    supports: tuple[Support, ...] = None  # type: ignore[assignment]
     tracks: tuple[Track, ...] = (Track(),)
     output_points: tuple[OutputPoint, ...] = ()
     point_masses: tuple[PointMass, ...] = ()

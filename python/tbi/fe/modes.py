@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Literal, Sequence
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from tbi.errors import InputError
@@ -60,7 +61,7 @@ def en1991_max_frequency_hz(frequencies_hz: Sequence[float]) -> float:
     return float(max(30.0, 1.5 * f[0], f[2]))
 
 
-def _eigsh_smallest(K: spla.LinearOperator, M, lu: spla.SuperLU, k: int) -> tuple[np.ndarray, np.ndarray]:
+def _eigsh_smallest(K: sp.csc_array, M: sp.csc_array, lu: spla.SuperLU, k: int) -> tuple[np.ndarray, np.ndarray]:
     """k smallest eigenpairs of K ψ = λ M ψ by shift-invert about 0, Rayleigh–Ritz cleaned."""
     n = K.shape[0]
     op_inv = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
@@ -234,6 +235,7 @@ def solve_modes(model: BeamModel, *, n_modes: int | None = None,
         if omega2.size == 0:
             raise InputError(f"no mode below {max_frequency_hz} Hz", field="max_frequency_hz")
     else:
+        assert n_modes is not None  # exactly one of the two is given (checked above)
         omega2, vectors = solve_eigenproblem(asm, n_modes=int(n_modes))
 
     layout = build_layout(model, asm.mesh)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
-from typing import TYPE_CHECKING, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 from tbi.errors import InputError
 
@@ -59,7 +59,7 @@ def _parse(model: BeamModel, name: str) -> tuple[str, int, str]:
 
 def parameter_names(model: BeamModel) -> list[str]:
     """Every parameter name of ``model``, collection by collection, in index order."""
-    names = []
+    names: list[str] = []
     for collection, (attribute, allowed) in PARAMETER_FIELDS.items():
         for i in range(len(getattr(model, attribute))):
             names.extend(f"{collection}[{i}].{f}" for f in allowed)
@@ -88,7 +88,7 @@ def with_parameters(model: BeamModel, values: Mapping[str, float]) -> BeamModel:
     for name, value in values.items():
         attribute, index, field = _parse(model, name)
         changes.setdefault(attribute, {}).setdefault(index, {})[field] = value
-    updated = {}
+    updated: dict[str, Any] = {}
     for attribute, by_index in changes.items():
         items = list(getattr(model, attribute))
         for index, fields in by_index.items():

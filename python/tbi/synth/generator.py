@@ -23,7 +23,7 @@ import json
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -49,7 +49,7 @@ class PassageSpec:
 class HiddenEffect:
     """An effect of the truth: catalogue name (or Effect instance), parameters, optional instance options."""
 
-    effect: object
+    effect: Any  # a catalogue name (str) or an Effect instance (has .name)
     params: dict
 
     @property
@@ -107,6 +107,7 @@ class Campaign:
         changes = dict(max_frequency_hz=self.mode_factor * m.max_frequency_hz, ritz_springs=False,
                        dt=self.dt_factor * (m.dt or min(1e-3, 0.5 / self.fs_hz)), method="exact")
         if m.is_fe:
+            assert m.structure is not None  # an FE model has a structure
             beam = m.structure.beam
             changes["structure"] = dataclasses.replace(
                 m.structure, beam=dataclasses.replace(beam, element_size=self.mesh_factor * float(beam.element_size)))
@@ -185,8 +186,10 @@ def _stub(spec: PassageSpec, sensors, fs: float, t_pre: float, duration: float) 
 
 def _bridge_length(model: Model) -> float:
     if model.is_fe:
+        assert model.structure is not None  # an FE model has a structure
         return model.structure.beam.total_length
     md = model.base_modes
+    assert md is not None  # a modal model has its modes
     return float(md.coords[:, 0].max() - md.coords[:, 0].min())
 
 

@@ -51,7 +51,7 @@ def viaduct_model(damping: float = 0.01, *, track_profile: bool = False) -> Mode
 
 def viaduct_sensors(displacement: bool = False) -> tuple[Sensor, ...]:
     """A1–A4 accelerometers; with ``displacement`` also D1, a displacement transducer at deck-1 midspan."""
-    s = (Sensor("A1", "acceleration", "+Z", 10.0, 0.0, "m/s^2", description="MEMS, deck 1 midspan, centre line"),
+    s: tuple[Sensor, ...] = (Sensor("A1", "acceleration", "+Z", 10.0, 0.0, "m/s^2", description="MEMS, deck 1 midspan, centre line"),
          Sensor("A2", "acceleration", "+Z", 10.0, 4.0, "m/s^2", description="MEMS, deck 1 midspan, left edge"),
          Sensor("A3", "acceleration", "+Z", 10.0, -4.0, "m/s^2", description="MEMS, deck 1 midspan, right edge"),
          Sensor("A4", "acceleration", "+Z", 30.0, 0.0, "m/s^2", description="MEMS, deck 2 midspan, centre line"))

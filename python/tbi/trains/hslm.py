@@ -15,10 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10 with the tomli backport
-    import tomli as tomllib  # type: ignore[no-redef]
+import tomllib
 
 from tbi.errors import TrainFileError
 from tbi.trains.axle_train import AxleTrain
@@ -118,14 +115,14 @@ def hslm_axle_positions(params: HslmParameters, layout: HslmLayout) -> np.ndarra
 def _number(value: object, *, file: str, line: int | None, field: str, integer: bool = False,
             allow_zero: bool = False) -> float:
     """A positive (or non-negative) finite number, or whole number, from the HSLM data file."""
-    ok_type = isinstance(value, int) if integer else isinstance(value, (int, float))
-    if (isinstance(value, bool) or not ok_type or not math.isfinite(value)
-            or value < 0 or (value == 0 and not allow_zero)):
+    number = value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+    if (number is None or (integer and not isinstance(number, int)) or not math.isfinite(number)
+            or number < 0 or (number == 0 and not allow_zero)):
         kind = "whole number" if integer else "finite number"
         sign = "non-negative" if allow_zero else "positive"
         raise TrainFileError(f"must be a {sign} {kind}, got {value!r}", file=file, line=line,
                              field=field)
-    return value
+    return number
 
 
 @functools.lru_cache(maxsize=1)

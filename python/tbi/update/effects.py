@@ -13,7 +13,7 @@ mass can: for a mass-normalised model mode ψ and the nominal shape φ at the se
 
 from __future__ import annotations
 
-from typing import Literal, Sequence
+from typing import Any, Literal, Sequence
 
 import numpy as np
 
@@ -95,6 +95,7 @@ def effect_targets(model: BeamModel, *, modes: Sequence[int], frequency_scale=No
     elif frequency_scale is not None:
         f_target = f_model * _per_mode(frequency_scale, n, "frequency_scale")
     else:
+        assert mu is not None  # one of the three effects is given (checked above)
         f_target = f_model / np.sqrt(mu)
     return MeasuredModes(sensors=sensors, frequencies_hz=f_target, shapes=shapes[modes],
                          labels=tuple(str(m + 1) for m in modes), modal_mass=mu,
@@ -168,7 +169,7 @@ def resolve_diagnosed_effect(model: BeamModel, effect: str, params: dict, variab
         raise InputError(f"no FE resolution known for effect {effect!r}; known: {sorted(DIAGNOSED_EFFECTS)}",
                          field="effect")
     try:
-        targets = DIAGNOSED_EFFECTS[effect](params)
+        targets: dict[str, Any] = DIAGNOSED_EFFECTS[effect](params)
     except KeyError as exc:
         raise InputError(f"missing parameter {exc.args[0]!r} of effect {effect!r}", field="params") from None
     return resolve_effect(model, variables, **targets, **options)

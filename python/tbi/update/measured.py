@@ -151,7 +151,7 @@ class MeasuredModes:
             base[given] = override[given]
         return base
 
-    def select(self, modes: Sequence[int]) -> MeasuredModes:
+    def select(self, modes: Sequence[int] | np.ndarray) -> MeasuredModes:
         """A copy with only the given mode indices (0-based), in that order."""
         idx = np.asarray(list(modes), int)
 

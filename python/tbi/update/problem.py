@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -157,7 +158,7 @@ class UpdateProblem:
     """
 
     def __init__(self, model: BeamModel, measured: MeasuredModes,
-                 variables: DesignSpace | list[Variable] | tuple[Variable, ...],
+                 variables: DesignSpace | Sequence[Variable],
                  settings: UpdateSettings | None = None) -> None:
         self.settings = settings or UpdateSettings()
         space = variables if isinstance(variables, DesignSpace) else DesignSpace(model, tuple(variables))
@@ -250,6 +251,7 @@ class UpdateProblem:
             gamma = np.full(n, self.settings.gamma)
             for j in np.flatnonzero(self.scaled):
                 modal_mass[j] = scale_factor(meas.shapes[j], shapes[pairs[j]]) ** 2
+            assert meas.modal_mass is not None  # scaled modes exist only where a modal mass was measured
             target = meas.modal_mass[self.scaled]
             terms.append(np.sqrt(gamma[self.scaled]) * (modal_mass[self.scaled] - target) / target)
         residuals = np.concatenate(terms)

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from tbi.errors import InputError
 
@@ -125,7 +126,7 @@ def expand_parameter(model: BeamModel, name: str, where: str) -> list[str]:
     if index == "*":
         if collection != "span":
             raise InputError(f"{name!r}: the wildcard [*] is only available for spans", field=where)
-        indices = range(count)
+        indices: Sequence[int] = range(count)
     else:
         if int(index) >= count:
             raise InputError(f"{name!r}: index {index} out of range, the model has {count} "
@@ -156,7 +157,8 @@ class DesignSpace:
         if not variables:
             raise InputError("no design variables given", field="variables")
         object.__setattr__(self, "variables", variables)
-        targets, nominal, seen = [], [], {}
+        targets, nominal = [], []
+        seen: dict[str, str] = {}
         for v in variables:
             names: list[str] = []
             for p in v.parameters:
@@ -220,38 +222,37 @@ class DesignSpace:
                              f"{self.upper[i]}]; give 'initial'", field=f"variable '{self.names[i]}'")
         return x0
 
-    def parameter_values(self, x: Sequence[float]) -> dict[str, float]:
+    def parameter_values(self, x: npt.ArrayLike) -> dict[str, float]:
         """FE parameter name -> value for the design vector ``x`` [parameter units]."""
-        x = self._checked(x)
         values: dict[str, float] = {}
-        for v, names, nom, xi in zip(self.variables, self.targets, self.nominal, x):
+        for v, names, nom, xi in zip(self.variables, self.targets, self.nominal, self._checked(x)):
             for n, p0 in zip(names, nom):
                 values[n] = float(p0 * xi) if v.kind == "factor" else float(xi)
         return values
 
-    def apply(self, x: Sequence[float]) -> BeamModel:
+    def apply(self, x: npt.ArrayLike) -> BeamModel:
         """The nominal model with the parameters of ``x`` (a validated copy)."""
         return self.model.with_parameters(self.parameter_values(x))
 
-    def factors(self, x: Sequence[float]) -> np.ndarray:
+    def factors(self, x: npt.ArrayLike) -> np.ndarray:
         """(n,) x as factors of the nominal values (``kind="value"``: x / mean nominal, NaN if 0)."""
-        x = self._checked(x)
+        xs = self._checked(x)
         out = np.empty(self.size)
         for i, (v, nom) in enumerate(zip(self.variables, self.nominal)):
             mean = float(np.mean(nom))
-            out[i] = x[i] if v.kind == "factor" else (x[i] / mean if mean != 0 else math.nan)
+            out[i] = xs[i] if v.kind == "factor" else (xs[i] / mean if mean != 0 else math.nan)
         return out
 
-    def to_unit(self, x: Sequence[float]) -> np.ndarray:
+    def to_unit(self, x: npt.ArrayLike) -> np.ndarray:
         """Normalised coordinates u = (x − lower)/(upper − lower) ∈ [0, 1]."""
         return (self._checked(x) - self.lower) / (self.upper - self.lower)
 
-    def from_unit(self, u: Sequence[float]) -> np.ndarray:
+    def from_unit(self, u: npt.ArrayLike) -> np.ndarray:
         """x from normalised coordinates (inverse of :meth:`to_unit`)."""
         return self.lower + np.asarray(u, float) * (self.upper - self.lower)
 
-    def _checked(self, x: Sequence[float]) -> np.ndarray:
-        x = np.asarray(x, float)
-        if x.shape != (self.size,):
-            raise InputError(f"need {self.size} values (one per variable), got shape {x.shape}", field="x")
-        return x
+    def _checked(self, x: npt.ArrayLike) -> np.ndarray:
+        values = np.asarray(x, float)
+        if values.shape != (self.size,):
+            raise InputError(f"need {self.size} values (one per variable), got shape {values.shape}", field="x")
+        return values
