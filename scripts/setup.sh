@@ -20,8 +20,10 @@ fi
 
 # --tests: also the optional ANSYS .rst reader (ansys-mapdl-reader, ~600 MB of wheels, ~15 s),
 # so that the .rst importer is tested against the real result file the package ships.
+# --tests also installs the tools of the static gates (scripts/lint.sh: ruff, mypy, import-linter
+# and the stub packages; the `lint` extra of pyproject.toml).
 extras="test,plot"
 if [ "${1:-}" = "--tests" ]; then
-  extras="test,plot,ansys"
+  extras="test,plot,ansys,lint"
 fi
 python3 -m pip install -q --disable-pip-version-check --root-user-action=ignore -e ".[$extras]"
