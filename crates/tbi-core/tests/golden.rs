@@ -324,7 +324,7 @@ fn check(case: &str, got: Golden, tol: impl Fn(&str) -> f64) {
             .fold(0.0_f64, f64::max)
             / scale;
         worst = worst.max(diff);
-        if !(diff <= tol(name)) {
+        if diff.is_nan() || diff > tol(name) {
             failures.push(format!("{name}: {diff:.2e} > {:.0e}", tol(name)));
         }
     }

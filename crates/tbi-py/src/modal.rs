@@ -69,6 +69,20 @@ fn rail_from_arrays(
     Ok(RailLine::new(name, x, values, slopes, n_modes))
 }
 
+/// One rail line as Python gives it: name, x (n,), values (n, m), slopes (n, m) or None.
+type RailArrays<'py> = (
+    String,
+    PyReadonlyArray1<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    Option<PyReadonlyArray2<'py, f64>>,
+);
+
+/// Mode shapes and their slopes along x, each (len(x), m).
+type ShapesAndSlopes<'py> = (
+    Bound<'py, numpy::PyArray2<f64>>,
+    Bound<'py, numpy::PyArray2<f64>>,
+);
+
 #[pymethods]
 impl PyModalBridge {
     /// ModalBridge(frequencies_hz, damping, rails): rails is a list of
@@ -78,12 +92,7 @@ impl PyModalBridge {
         py: Python<'_>,
         frequencies_hz: PyReadonlyArray1<f64>,
         damping: PyReadonlyArray1<f64>,
-        rails: Vec<(
-            String,
-            PyReadonlyArray1<f64>,
-            PyReadonlyArray2<f64>,
-            Option<PyReadonlyArray2<f64>>,
-        )>,
+        rails: Vec<RailArrays<'_>>,
     ) -> PyResult<Self> {
         let mut lines = Vec::with_capacity(rails.len());
         for (name, x, values, slopes) in rails {
@@ -160,10 +169,7 @@ impl PyModalBridge {
         py: Python<'py>,
         rail: &str,
         x: PyReadonlyArray1<f64>,
-    ) -> PyResult<(
-        Bound<'py, numpy::PyArray2<f64>>,
-        Bound<'py, numpy::PyArray2<f64>>,
-    )> {
+    ) -> PyResult<ShapesAndSlopes<'py>> {
         let i = self.inner.rail_index(rail).map_err(|e| to_py(py, e))?;
         let r = &self.inner.rails()[i];
         let xs = x.as_array();
