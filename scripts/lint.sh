@@ -48,8 +48,12 @@ gate ruff "ruff check python tests (rules in pyproject.toml [tool.ruff.lint])" \
   ruff check --quiet python tests
 gate mypy "mypy on the tbi package (pyproject.toml [tool.mypy])" \
   python3 -m mypy
-gate stubtest "mypy.stubtest tbi._core: python/tbi/_core.pyi against the compiled binding" \
-  python3 -m mypy.stubtest tbi._core
+gate stubtest-core "mypy.stubtest tbi._core: python/tbi/_core.pyi against the compiled binding" \
+  python3 -m mypy.stubtest tbi._core --mypy-config-file pyproject.toml
+# The whole package: its annotations against the runtime objects. stubtest refuses to run while
+# mypy reports errors. The allow-list holds only what cannot match (lru_cache wrappers).
+gate stubtest-package "mypy.stubtest tbi: every module's annotations against the runtime" \
+  python3 -m mypy.stubtest tbi --mypy-config-file pyproject.toml --allowlist scripts/stubtest-allowlist.txt
 if grep -q '^\[tool\.importlinter\]' pyproject.toml || [ -f .importlinter ]; then
   gate import-linter "lint-imports: the import-layer contracts of pyproject.toml [tool.importlinter]" \
     lint-imports

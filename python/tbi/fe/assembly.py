@@ -117,6 +117,7 @@ def assemble(model: BeamModel) -> Assembly:
                _scatter(tors, elements.torsion_mass(h, Im))]
 
     fixed = np.zeros(n, bool)
+    assert model.supports is not None  # a BeamModel holds a tuple after __post_init__
     for support, nodes in zip(model.supports, mesh.support_nodes):
         for node in nodes:
             for offset, stiffness in ((W, float(support.kz)), (THETA_X, float(support.kt))):

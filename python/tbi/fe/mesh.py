@@ -101,12 +101,14 @@ def build_mesh(model: BeamModel) -> Mesh:
     xs: list[float] = []
     elements: list[tuple[int, int]] = []
     element_span: list[int] = []
-    support_nodes: list[list[int]] = [[] for _ in model.supports]
+    supports = model.supports
+    assert supports is not None  # a BeamModel holds a tuple after __post_init__
+    support_nodes: list[list[int]] = [[] for _ in supports]
 
     for s, span in enumerate(model.spans):
         a, b = bounds[s], bounds[s + 1]
         h_target = min(float(model.element_size), float(span.length) / model.min_elements_per_span)
-        starts_new_deck = s == 0 or not model.supports[s].continuous
+        starts_new_deck = s == 0 or not supports[s].continuous
         if starts_new_deck:
             xs.append(a)
             support_nodes[s].append(len(xs) - 1)

@@ -256,8 +256,7 @@ class BeamModel:
     """
 
     spans: tuple[Span, ...]
-    # None asks for the default supports; __post_init__ replaces it, so a model always has a tuple.
-    supports: tuple[Support, ...] = None  # type: ignore[assignment]
+    supports: tuple[Support, ...] | None = None  # None: the defaults; a tuple after __post_init__
     tracks: tuple[Track, ...] = (Track(),)
     output_points: tuple[OutputPoint, ...] = ()
     point_masses: tuple[PointMass, ...] = ()
@@ -293,8 +292,10 @@ class BeamModel:
                              field="min_elements_per_span")
         total = self.total_length
         tol = self.position_tolerance
+        supports = self.supports
+        assert supports is not None  # set by __post_init__
         joints = [x for i, x in enumerate(self.support_positions)
-                  if 0 < i < len(self.spans) and not self.supports[i].continuous]
+                  if 0 < i < len(self.spans) and not supports[i].continuous]
         for collection, prefix in (("output_points", "output_point"), ("point_masses", "point_mass")):
             for i, item in enumerate(getattr(self, collection)):
                 x = float(item.x)

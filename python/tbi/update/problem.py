@@ -85,8 +85,10 @@ def with_sensors(model: BeamModel, sensors, *, file: str | None = None) -> BeamM
     """
     points = [p for p in model.output_points if p.name != SENSOR_SET]
     total, tol = model.total_length, model.position_tolerance
+    supports = model.supports
+    assert supports is not None  # a BeamModel holds a tuple after __post_init__
     joints = [x for i, x in enumerate(model.support_positions)
-              if 0 < i < len(model.spans) and not model.supports[i].continuous]
+              if 0 < i < len(model.spans) and not supports[i].continuous]
     for i, s in enumerate(sensors):
         where = f"sensor[{i}] '{s.name}'.x"
         if s.x < -tol or s.x > total + tol:
