@@ -49,7 +49,7 @@ gate ruff "ruff check python tests (rules in pyproject.toml [tool.ruff.lint])" \
 gate mypy "mypy on the tbi package (pyproject.toml [tool.mypy])" \
   python3 -m mypy
 gate stubtest-core "mypy.stubtest tbi._core: python/tbi/_core.pyi against the compiled binding" \
-  python3 -m mypy.stubtest tbi._core --mypy-config-file pyproject.toml
+  python3 -m mypy.stubtest tbi._core
 # The whole package: its annotations against the runtime objects. stubtest refuses to run while
 # mypy reports errors. The allow-list holds only what cannot match (lru_cache wrappers).
 gate stubtest-package "mypy.stubtest tbi: every module's annotations against the runtime" \

@@ -245,6 +245,7 @@ def test_with_effect_errors():
         m.with_effect("nonsense")
 
 
+@pytest.mark.slow
 def test_cli_compare_json_and_report(tmp_path, capsys):
     camp = viaduct_campaign([("damping", {"zeta": 0.02})], n_passages=2)
     paths = write_campaign(camp, tmp_path)

@@ -12,8 +12,9 @@ with the full catalogue. Asserted, as issue #3 asks:
 * on effect-free data no candidate is accepted.
 
 Four passages per case (two fitted, two held out); each case runs the full catalogue, two or
-three rounds. The matrix is marked slow except one single effect (damping), which keeps one
-diagnosis loop in the default run; ``pytest --runslow`` (and scripts/test.sh) runs all of it. The
+three rounds, 2–3 minutes each on 2 cores: the matrix is marked slow. The default run keeps one
+small diagnosis loop, test_cli_diagnose_apply_writes_ledger_and_revised_model (damping and
+sensor gains, --apply, about 30 s); ``pytest --runslow`` (and scripts/test.sh) runs all. The
 benchmark (benches/diagnose_bench.py --matrix) runs the same matrix with twelve passages.
 """
 
@@ -36,7 +37,6 @@ N_PASSAGES = 4        # single effects: 2 fitted, 2 held out
 N_PASSAGES_PAIR = 4   # pairs: 2 fitted, 2 held out
 SINGLES = ["vbi", "irregularity", "damping", "stiffness", "added_mass", "eccentric_track", "span_coupling",
            "load_distribution"]
-DEFAULT_RUN_SINGLE = "damping"  # the one recovery case outside the slow marker
 PAIRS = [("stiffness", "damping"), ("added_mass", "eccentric_track"), ("span_coupling", "load_distribution")]
 RESULTS: dict = {}
 
@@ -70,8 +70,8 @@ def _record(name, hidden, diag):
                      "errors": diag.ledger.errors, "reduction": diag.ledger.errors[0] / diag.ledger.errors[-1]}
 
 
-@pytest.mark.parametrize("hidden", [h if h == DEFAULT_RUN_SINGLE else pytest.param(h, marks=pytest.mark.slow)
-                                    for h in SINGLES])
+@pytest.mark.slow
+@pytest.mark.parametrize("hidden", SINGLES)
 def test_hidden_effect_is_found_fitted_and_removed(hidden, tmp_path):
     """One hidden effect: rank 1, parameter within 15 %, error ≥ 3× lower, final ≤ 1.5× noise."""
     camp, diag = _run([hidden], tmp_path, seed=11 + SINGLES.index(hidden))
@@ -158,6 +158,7 @@ def temperature_plugin():
     unregister_effect("temperature_bearings")
 
 
+@pytest.mark.slow
 def test_a_user_written_effect_runs_the_same_loop(temperature_plugin, tmp_path):
     # Truth: bearings kz(T) = 5e9 exp(−0.03 (T − 20)); the passages span 0–32 °C. The model already
     # spreads the axle loads over the sleepers (load_distribution): a moving point load stepping onto
@@ -213,6 +214,7 @@ def test_zz_print_results_table():
     assert np.isfinite([r["errors"][-1] for r in RESULTS.values()]).all()
 
 
+@pytest.mark.slow
 def test_a_diagnosed_stiffness_effect_is_resolved_into_the_fe_model(tmp_path):
     """Issue #5 item 7: the fitted frequency scale s becomes E × s² in the FE model (exact for a
     uniform modulus change), the modal effect leaves the model, and the FE-updated revision's

@@ -45,6 +45,7 @@ def cluster():
         yield client
 
 
+@pytest.mark.slow
 def test_dask_sweep_survives_a_killed_worker(tmp_path, cluster):
     cfg = write_config(tmp_path, CONFIG)
     local = run_sweep(cfg, tmp_path / "local", threads=2, progress=False, report=False)

@@ -110,6 +110,7 @@ def reference(tmp_path_factory):
     return folder / "out"
 
 
+@pytest.mark.slow
 def test_sigkill_then_resume_is_identical(tmp_path, reference):
     cfg = write_config(tmp_path, BENCH_CONFIG)
     out = tmp_path / "out"
@@ -141,6 +142,7 @@ def test_sigkill_then_resume_is_identical(tmp_path, reference):
     assert_same_results(out, reference)
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_records_and_resumes(tmp_path, reference):
     cfg = write_config(tmp_path, BENCH_CONFIG)
     out = tmp_path / "out"

@@ -220,6 +220,7 @@ KILL_CONFIG = VBI_CONFIG.replace('names = ["HSLM-A1", "HSLM-A4"]', 'names = ["HS
 N_KILL = 5 * 3
 
 
+@pytest.mark.slow
 def test_vbi_sigkill_then_resume_is_identical(tmp_path):
     reference = tmp_path / "reference"
     run_sweep(write_config(reference, KILL_CONFIG), reference / "out", threads=2, progress=False)
