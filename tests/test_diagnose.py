@@ -11,10 +11,11 @@ with the full catalogue. Asserted, as issue #3 asks:
 * the error falls at least 3× and ends within 1.5× the measured noise floor;
 * on effect-free data no candidate is accepted.
 
-Four passages per case (two fitted, two held out) keep the suite short (about 4 minutes for this
-file on the idle 2-core build machine: each case runs the full catalogue, two or three rounds);
-``pytest -k "not hidden"`` leaves these cases out locally. The benchmark
-(benches/diagnose_bench.py --matrix) runs the same matrix with twelve passages.
+Four passages per case (two fitted, two held out); each case runs the full catalogue, two or
+three rounds, 2–3 minutes each on 2 cores: the matrix is marked slow. The default run keeps one
+small diagnosis loop, test_cli_diagnose_apply_writes_ledger_and_revised_model (damping and
+sensor gains, --apply, about 30 s); ``pytest --runslow`` (and scripts/test.sh) runs all. The
+benchmark (benches/diagnose_bench.py --matrix) runs the same matrix with twelve passages.
 """
 
 import importlib.util
@@ -69,6 +70,7 @@ def _record(name, hidden, diag):
                      "errors": diag.ledger.errors, "reduction": diag.ledger.errors[0] / diag.ledger.errors[-1]}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hidden", SINGLES)
 def test_hidden_effect_is_found_fitted_and_removed(hidden, tmp_path):
     """One hidden effect: rank 1, parameter within 15 %, error ≥ 3× lower, final ≤ 1.5× noise."""
@@ -85,6 +87,7 @@ def test_hidden_effect_is_found_fitted_and_removed(hidden, tmp_path):
     assert diag.rounds[-1].best is None  # the loop stopped because nothing more was found
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pair", PAIRS, ids=["+".join(p) for p in PAIRS])
 def test_two_hidden_effects_are_untangled(pair, tmp_path):
     """Two hidden effects (hidden pair): the loop adds exactly those two, both parameters within 15 %."""
@@ -98,6 +101,7 @@ def test_two_hidden_effects_are_untangled(pair, tmp_path):
     assert errors[-1] <= 1.5
 
 
+@pytest.mark.slow
 def test_effect_free_data_accept_nothing(tmp_path):
     """No hidden effect: no candidate accepted (the truth still differs in mesh, modes, dt, sensors).
     The model knows the track profile, so every candidate, irregularity included, is screened."""
@@ -154,6 +158,7 @@ def temperature_plugin():
     unregister_effect("temperature_bearings")
 
 
+@pytest.mark.slow
 def test_a_user_written_effect_runs_the_same_loop(temperature_plugin, tmp_path):
     # Truth: bearings kz(T) = 5e9 exp(−0.03 (T − 20)); the passages span 0–32 °C. The model already
     # spreads the axle loads over the sleepers (load_distribution): a moving point load stepping onto
@@ -209,6 +214,7 @@ def test_zz_print_results_table():
     assert np.isfinite([r["errors"][-1] for r in RESULTS.values()]).all()
 
 
+@pytest.mark.slow
 def test_a_diagnosed_stiffness_effect_is_resolved_into_the_fe_model(tmp_path):
     """Issue #5 item 7: the fitted frequency scale s becomes E × s² in the FE model (exact for a
     uniform modulus change), the modal effect leaves the model, and the FE-updated revision's

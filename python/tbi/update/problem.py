@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,8 +85,10 @@ def with_sensors(model: BeamModel, sensors, *, file: str | None = None) -> BeamM
     """
     points = [p for p in model.output_points if p.name != SENSOR_SET]
     total, tol = model.total_length, model.position_tolerance
+    supports = model.supports
+    assert supports is not None  # a BeamModel holds a tuple after __post_init__
     joints = [x for i, x in enumerate(model.support_positions)
-              if 0 < i < len(model.spans) and not model.supports[i].continuous]
+              if 0 < i < len(model.spans) and not supports[i].continuous]
     for i, s in enumerate(sensors):
         where = f"sensor[{i}] '{s.name}'.x"
         if s.x < -tol or s.x > total + tol:
@@ -157,7 +160,7 @@ class UpdateProblem:
     """
 
     def __init__(self, model: BeamModel, measured: MeasuredModes,
-                 variables: DesignSpace | list[Variable] | tuple[Variable, ...],
+                 variables: DesignSpace | Sequence[Variable],
                  settings: UpdateSettings | None = None) -> None:
         self.settings = settings or UpdateSettings()
         space = variables if isinstance(variables, DesignSpace) else DesignSpace(model, tuple(variables))
@@ -250,6 +253,7 @@ class UpdateProblem:
             gamma = np.full(n, self.settings.gamma)
             for j in np.flatnonzero(self.scaled):
                 modal_mass[j] = scale_factor(meas.shapes[j], shapes[pairs[j]]) ** 2
+            assert meas.modal_mass is not None  # scaled modes exist only where a modal mass was measured
             target = meas.modal_mass[self.scaled]
             terms.append(np.sqrt(gamma[self.scaled]) * (modal_mass[self.scaled] - target) / target)
         residuals = np.concatenate(terms)
