@@ -10,6 +10,8 @@
 //! - [`irregularity`]: track irregularity spectra and seeded random rail profiles.
 //! - [`integrate`]: time integration of the uncoupled modal equations (Newmark-β and the exact
 //!   recurrence for piecewise-linear loads).
+//! - [`record`]: what a passage keeps of the bridge's modal state — full histories at the
+//!   output points, their peaks, or the peaks after the EN 1990 low-pass — for every engine.
 //! - [`passage`]: one train passage over the bridge at one speed, with moving loads (TLM).
 //! - [`coupling`]: one passage of a multibody train coupled to the bridge (VBI, seed 002 Eq. 8).
 //! - [`rules`]: code rules for the mode cut-off and the time step, and the warnings they raise.
@@ -23,6 +25,7 @@ pub mod integrate;
 pub mod irregularity;
 pub mod modal;
 pub mod passage;
+pub mod record;
 pub mod rules;
 pub mod sweep;
 pub mod train;

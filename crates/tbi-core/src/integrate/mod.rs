@@ -9,7 +9,8 @@ pub mod modal_integrator;
 pub mod newmark;
 pub mod stability;
 
-pub use modal_integrator::{integrate_modal, ModalHistory};
+pub use crate::record::ModalHistory;
+pub use modal_integrator::integrate_modal;
 
 /// How to integrate the modal equations.
 #[derive(Debug, Clone, Copy, PartialEq)]

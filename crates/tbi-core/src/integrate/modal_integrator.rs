@@ -2,19 +2,7 @@
 
 use super::{Method, StepCoefficients};
 use crate::error::{Error, Result};
-
-/// Modal coordinates over time, `[step][mode]` row-major.
-#[derive(Debug, Clone, Default)]
-pub struct ModalHistory {
-    pub n_steps: usize,
-    pub n_modes: usize,
-    /// q_j(t_n) [m·√kg] (mass-normalised modal displacement).
-    pub q: Vec<f64>,
-    /// q̇_j(t_n).
-    pub qd: Vec<f64>,
-    /// q̈_j(t_n), from equilibrium at each step.
-    pub qdd: Vec<f64>,
-}
+use crate::record::ModalHistory;
 
 /// Integrates q̈ + 2ζω q̇ + ω² q = f from rest, with `forces` sampled `[step][mode]` at t_n = n·dt.
 pub fn integrate_modal(

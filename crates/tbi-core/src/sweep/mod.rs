@@ -7,12 +7,12 @@
 //!   peaks for dynamic amplification factors.
 //! - [`batch`]: [`run_batch`], a rayon pool taking runs longest first and handing each record
 //!   to a sink (the Python binding stores it at once), with cancellation and caught panics.
-//! - [`peaks`], [`modal_stepper`]: block-wise integration and projection, so a run never holds
-//!   the (steps × points) histories — what makes 75 output points cheap.
+//! - [`modal_stepper`]: block-wise integration; with the block-wise projection of
+//!   [`crate::record`] a run never holds the (steps × points) histories — what makes 75 output
+//!   points cheap.
 //! - [`load_table`]: a train's modal force as a piecewise cubic in its position, built once
 //!   per train and sampled at every speed.
-//! - [`lowpass`]: the zero-phase second-order-section filter of the acceleration check,
-//!   equal to `scipy.signal.sosfiltfilt`.
+//! - [`lowpass`], [`peaks`]: re-exported from [`crate::record`].
 //!
 //! - [`vbi`]: the vehicle–bridge interaction kernel [`VbiSweep`]: multibody trains and one
 //!   irregularity profile per realisation ([`RunSpec::realisation`]), adding the vehicle peaks
@@ -20,13 +20,12 @@
 
 pub mod batch;
 pub mod load_table;
-pub mod lowpass;
 pub mod modal_stepper;
 pub mod moving_load;
-pub mod peaks;
 pub mod run;
 pub mod vbi;
 
+pub use crate::record::{lowpass, peaks};
 pub use batch::{run_batch, RunOutcome};
 pub use lowpass::SosFilter;
 pub use moving_load::{quasi_static_peaks, MovingLoadSweep, TrainOnTrack};

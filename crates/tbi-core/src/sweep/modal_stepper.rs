@@ -75,12 +75,13 @@ impl<'a> ModalStepper<'a> {
 
     /// Computes the next `q_out.len() / n_modes` steps. `forces` holds the `[step][mode]`
     /// loads from step `first` on, which must include the step before the block (if any)
-    /// and every step of it; `q_out` and `qdd_out` receive `[step][mode]` blocks.
+    /// and every step of it; `q_out`, `qd_out` and `qdd_out` receive `[step][mode]` blocks.
     pub fn advance(
         &mut self,
         forces: &[f64],
         first: usize,
         q_out: &mut [f64],
+        qd_out: &mut [f64],
         qdd_out: &mut [f64],
     ) -> Result<()> {
         let nm = self.co.n_modes();
@@ -89,12 +90,14 @@ impl<'a> ModalStepper<'a> {
         for b in 0..nb {
             let n = self.next + b;
             let row = (n - first) * nm;
-            let (qr, ar) = (
+            let (qr, vr, ar) = (
                 &mut q_out[b * nm..(b + 1) * nm],
+                &mut qd_out[b * nm..(b + 1) * nm],
                 &mut qdd_out[b * nm..(b + 1) * nm],
             );
             if n == 0 {
                 qr.fill(0.0);
+                vr.fill(0.0);
                 ar.copy_from_slice(&forces[row..row + nm]);
                 continue;
             }
@@ -108,7 +111,7 @@ impl<'a> ModalStepper<'a> {
             let (c, k) = (&co.c[..nm], &co.k[..nm]);
             let (f0s, f1s) = (&forces[prev..row], &forces[row..row + nm]);
             let (qs, vs) = (&mut self.q[..nm], &mut self.v[..nm]);
-            let (qr, ar) = (&mut qr[..nm], &mut ar[..nm]);
+            let (qr, vr, ar) = (&mut qr[..nm], &mut vr[..nm], &mut ar[..nm]);
             for j in 0..nm {
                 let (q0, v0, f0, f1) = (qs[j], vs[j], f0s[j], f1s[j]);
                 let q1 = a00[j] * q0 + a01[j] * v0 + b00[j] * f0 + b01[j] * f1;
@@ -116,6 +119,7 @@ impl<'a> ModalStepper<'a> {
                 qs[j] = q1;
                 vs[j] = v1;
                 qr[j] = q1;
+                vr[j] = v1;
                 ar[j] = f1 - c[j] * v1 - k[j] * q1;
             }
         }
@@ -155,17 +159,20 @@ mod tests {
                 .unwrap();
             let co = ModalStepCoefficients::new(&bridge, method, dt);
             let mut st = ModalStepper::new(&co);
-            let (mut q, mut a) = (Vec::new(), Vec::new());
+            let (mut q, mut v, mut a) = (Vec::new(), Vec::new(), Vec::new());
             let mut done = 0;
             for nb in [1usize, 7, 100, 409] {
-                let (mut qb, mut ab) = (vec![0.0; nb * 2], vec![0.0; nb * 2]);
-                st.advance(&forces, 0, &mut qb, &mut ab).unwrap();
+                let mut qb = vec![0.0; nb * 2];
+                let (mut vb, mut ab) = (qb.clone(), qb.clone());
+                st.advance(&forces, 0, &mut qb, &mut vb, &mut ab).unwrap();
                 q.extend(qb);
+                v.extend(vb);
                 a.extend(ab);
                 done += nb;
             }
             assert_eq!(done, nt);
             assert_eq!(q, whole.q);
+            assert_eq!(v, whole.qd);
             assert_eq!(a, whole.qdd);
         }
     }

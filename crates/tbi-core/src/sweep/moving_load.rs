@@ -16,10 +16,12 @@ use crate::passage::{moving_load_forces, passage_steps, PassageOptions, Track};
 use crate::rules::{check_run, Warning};
 use crate::train::AxleTrain;
 
+use crate::record::{
+    LowpassPeakRecorder, ModalBlock, PeakRecorder, Projection, Recorder, SosFilter, BLOCK_STEPS,
+};
+
 use super::load_table::LoadTable;
-use super::lowpass::SosFilter;
 use super::modal_stepper::{ModalStepCoefficients, ModalStepper};
-use super::peaks::{Projection, BLOCK_STEPS};
 use super::run::{check_run_spec, RunKernel, RunRecord, RunSpec};
 
 /// A train and the rails it runs on (each train may carry its own rail share).
@@ -98,6 +100,55 @@ impl<'a> MovingLoadSweep<'a> {
         &self.warnings
     }
 
+    /// Steps run `run` (first axle at `x0`, `nt` steps) and feeds the modal state to
+    /// `recorder`; `None` when cancelled.
+    fn step<R: Recorder>(
+        &self,
+        run: &RunSpec,
+        x0: f64,
+        nt: usize,
+        mut recorder: R,
+        cancel: &AtomicBool,
+    ) -> Result<Option<R::Output>> {
+        let t = &self.trains[run.train];
+        let dt = self.opts.dt;
+        let table = self.table(run.train);
+        let mut sampler = table.sampler(self.bridge, t, run.speed, x0, dt);
+        let nm = self.bridge.n_modes();
+        let mut stepper = ModalStepper::new(&self.steps);
+        let mut qb = vec![0.0; BLOCK_STEPS * nm];
+        let (mut vb, mut ab) = (qb.clone(), qb.clone());
+        // Forces of a block: the step before it (row 0, kept in `last`), then its own steps.
+        let mut fb = vec![0.0; (BLOCK_STEPS + 1) * nm];
+        let mut last = vec![0.0; nm];
+        let mut start = 0;
+        while start < nt {
+            if cancel.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
+            let nb = BLOCK_STEPS.min(nt - start);
+            let (first, rows) = if start == 0 {
+                (0, 0..nb)
+            } else {
+                fb[..nm].copy_from_slice(&last);
+                (start - 1, 1..nb + 1)
+            };
+            sampler.fill(start, &mut fb[rows.start * nm..rows.end * nm]);
+            last.copy_from_slice(&fb[(rows.end - 1) * nm..rows.end * nm]);
+            let (q, v, a) = (&mut qb[..nb * nm], &mut vb[..nb * nm], &mut ab[..nb * nm]);
+            stepper.advance(&fb, first, q, v, a)?;
+            recorder.record(&ModalBlock {
+                first: start,
+                n_modes: nm,
+                q,
+                qd: v,
+                qdd: a,
+            })?;
+            start += nb;
+        }
+        recorder.finish().map(Some)
+    }
+
     fn layout(&self, run: &RunSpec) -> (f64, usize, f64) {
         let t = &self.trains[run.train];
         let (xa, xb) = t.track.extent(self.bridge);
@@ -124,55 +175,20 @@ impl RunKernel for MovingLoadSweep<'_> {
                 "moving loads have no track irregularities: use realisation 0",
             ));
         }
-        let t = &self.trains[run.train];
         let (x0, nt, t_exit) = self.layout(run);
-        let dt = self.opts.dt;
-        let table = self.table(run.train);
-        let mut sampler = table.sampler(self.bridge, t, run.speed, x0, dt);
-        let nm = self.bridge.n_modes();
-        let np = self.projection.n_points();
-        let mut stepper = ModalStepper::new(&self.steps);
-        let mut scratch = self.projection.buffer();
-        let (mut qb, mut ab) = (vec![0.0; BLOCK_STEPS * nm], vec![0.0; BLOCK_STEPS * nm]);
-        // Forces of a block: the step before it (row 0, kept in `last`), then its own steps.
-        let mut fb = vec![0.0; (BLOCK_STEPS + 1) * nm];
-        let mut last = vec![0.0; nm];
-        let mut max_disp = vec![0.0; np];
-        let mut max_acc = vec![0.0; np];
-        let mut qdd_all = self.lowpass.map(|_| Vec::with_capacity(nt * nm));
-        let mut start = 0;
-        while start < nt {
-            if cancel.load(Ordering::Relaxed) {
-                return Ok(None);
+        let peaks = match self.lowpass {
+            None => self.step(run, x0, nt, PeakRecorder::new(&self.projection), cancel)?,
+            Some(filter) => {
+                let rec = LowpassPeakRecorder::new(&self.projection, filter, nt);
+                self.step(run, x0, nt, rec, cancel)?
             }
-            let nb = BLOCK_STEPS.min(nt - start);
-            let (first, rows) = if start == 0 {
-                (0, 0..nb)
-            } else {
-                fb[..nm].copy_from_slice(&last);
-                (start - 1, 1..nb + 1)
-            };
-            sampler.fill(start, &mut fb[rows.start * nm..rows.end * nm]);
-            last.copy_from_slice(&fb[(rows.end - 1) * nm..rows.end * nm]);
-            let (q, a) = (&mut qb[..nb * nm], &mut ab[..nb * nm]);
-            stepper.advance(&fb, first, q, a)?;
-            self.projection.max_abs_into(q, &mut scratch, &mut max_disp);
-            match qdd_all.as_mut() {
-                Some(all) => all.extend_from_slice(a),
-                None => self.projection.max_abs_into(a, &mut scratch, &mut max_acc),
-            }
-            start += nb;
-        }
-        if let (Some(filter), Some(mut all)) = (self.lowpass, qdd_all) {
-            filter.filtfilt_rows(&mut all, nm)?;
-            for block in all.chunks(BLOCK_STEPS * nm) {
-                self.projection
-                    .max_abs_into(block, &mut scratch, &mut max_acc);
-            }
-        }
+        };
+        let Some(peaks) = peaks else {
+            return Ok(None);
+        };
         Ok(Some(RunRecord {
-            max_acceleration: max_acc,
-            max_displacement: max_disp,
+            max_acceleration: peaks.acceleration,
+            max_displacement: peaks.displacement,
             n_steps: nt,
             t_exit,
             vehicle: None,

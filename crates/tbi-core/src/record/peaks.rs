@@ -1,10 +1,13 @@
-//! Running maxima of |Ψ q(t)| at the output points, without storing the point histories.
+//! Running maxima of |Ψ ξ(t)| at the output points, without storing the point histories.
 //!
 //! The modal history is projected onto the output points one block of time steps at a time
-//! (Y = Ψ Q_block through nalgebra's blocked GEMM) and reduced to the maximum magnitude per
-//! point, so a run costs O(block × points) memory instead of O(steps × points).
+//! (Y = Ψ Q_block through nalgebra's GEMM) and reduced to the maximum magnitude per point, so
+//! a run costs O(block × points) memory instead of O(steps × points).
 
 use nalgebra::{DMatrix, DMatrixView};
+
+use super::{ModalBlock, Recorder};
+use crate::error::Result;
 
 /// Time steps projected at once: large enough for an efficient GEMM, small enough that the
 /// block (points × steps) stays in cache.
@@ -57,6 +60,57 @@ impl Projection {
                 *m = if a > *m { a } else { *m };
             }
         }
+    }
+}
+
+/// The peaks of a passage per output point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Peaks {
+    /// max_t |w(t)| [m].
+    pub displacement: Vec<f64>,
+    /// max_t |ẅ(t)| [m/s²] (after the low-pass, for [`super::LowpassPeakRecorder`]).
+    pub acceleration: Vec<f64>,
+}
+
+/// Records max_t |w| and max_t |ẅ| per output point, block by block.
+#[derive(Debug, Clone)]
+pub struct PeakRecorder<'a> {
+    projection: &'a Projection,
+    scratch: DMatrix<f64>,
+    peaks: Peaks,
+}
+
+impl<'a> PeakRecorder<'a> {
+    pub fn new(projection: &'a Projection) -> Self {
+        let np = projection.n_points();
+        PeakRecorder {
+            projection,
+            scratch: projection.buffer(),
+            peaks: Peaks {
+                displacement: vec![0.0; np],
+                acceleration: vec![0.0; np],
+            },
+        }
+    }
+}
+
+impl Recorder for PeakRecorder<'_> {
+    type Output = Peaks;
+
+    fn record(&mut self, block: &ModalBlock<'_>) -> Result<()> {
+        let chunk = BLOCK_STEPS * block.n_modes;
+        for (q, a) in block.q.chunks(chunk).zip(block.qdd.chunks(chunk)) {
+            let p = &mut self.peaks;
+            self.projection
+                .max_abs_into(q, &mut self.scratch, &mut p.displacement);
+            self.projection
+                .max_abs_into(a, &mut self.scratch, &mut p.acceleration);
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Result<Peaks> {
+        Ok(self.peaks)
     }
 }
 

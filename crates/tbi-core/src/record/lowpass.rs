@@ -7,6 +7,10 @@
 //! number of trailing-zero sections, as SciPy counts them) and the step-response initial state
 //! of `sosfilt_zi` scaled by the first sample of each pass.
 
+use nalgebra::DMatrix;
+
+use super::peaks::{Peaks, Projection, BLOCK_STEPS};
+use super::{ModalBlock, Recorder};
 use crate::error::{Error, Result};
 
 /// One biquad in the SciPy `sos` layout: `[b0, b1, b2, 1, a1, a2]` (a0 = 1).
@@ -175,6 +179,64 @@ fn steady_state(sections: &[Section]) -> Vec<[f64; 2]> {
             zi
         })
         .collect()
+}
+
+/// Records max_t |w| and the peaks of the low-passed acceleration max_t |(h ∗ ẅ)(t)| per
+/// output point (h the zero-phase filter).
+///
+/// The filter is linear and time-invariant, so filtering the m modal accelerations ξ̈_j and
+/// projecting equals filtering every output point (and is cheaper when points outnumber
+/// modes). The forward–backward pass needs the whole signal: the recorder keeps ξ̈ of the
+/// passage (steps × modes) and filters it in [`Recorder::finish`].
+#[derive(Debug, Clone)]
+pub struct LowpassPeakRecorder<'a> {
+    projection: &'a Projection,
+    filter: &'a SosFilter,
+    scratch: DMatrix<f64>,
+    displacement: Vec<f64>,
+    n_modes: usize,
+    qdd: Vec<f64>,
+}
+
+impl<'a> LowpassPeakRecorder<'a> {
+    /// A recorder with room for `n_steps` steps of modal accelerations.
+    pub fn new(projection: &'a Projection, filter: &'a SosFilter, n_steps: usize) -> Self {
+        let nm = projection.n_modes();
+        LowpassPeakRecorder {
+            projection,
+            filter,
+            scratch: projection.buffer(),
+            displacement: vec![0.0; projection.n_points()],
+            n_modes: nm,
+            qdd: Vec::with_capacity(n_steps * nm),
+        }
+    }
+}
+
+impl Recorder for LowpassPeakRecorder<'_> {
+    type Output = Peaks;
+
+    fn record(&mut self, block: &ModalBlock<'_>) -> Result<()> {
+        for q in block.q.chunks(BLOCK_STEPS * block.n_modes) {
+            self.projection
+                .max_abs_into(q, &mut self.scratch, &mut self.displacement);
+        }
+        self.qdd.extend_from_slice(block.qdd);
+        Ok(())
+    }
+
+    fn finish(mut self) -> Result<Peaks> {
+        self.filter.filtfilt_rows(&mut self.qdd, self.n_modes)?;
+        let mut acceleration = vec![0.0; self.projection.n_points()];
+        for block in self.qdd.chunks(BLOCK_STEPS * self.n_modes) {
+            self.projection
+                .max_abs_into(block, &mut self.scratch, &mut acceleration);
+        }
+        Ok(Peaks {
+            displacement: self.displacement,
+            acceleration,
+        })
+    }
 }
 
 #[cfg(test)]
