@@ -12,7 +12,10 @@
 //!   recurrence for piecewise-linear loads).
 //! - [`record`]: what a passage keeps of the bridge's modal state — full histories at the
 //!   output points, their peaks, or the peaks after the EN 1990 low-pass — for every engine.
-//! - [`passage`]: one train passage over the bridge at one speed, with moving loads (TLM).
+//! - [`run`]: what every passage shares — the track (rail pair), options, time steps, input
+//!   checks and the response at the output points.
+//! - [`tlm`]: the moving-load engine (one passage and the sweep kernel); [`passage`] keeps its
+//!   names at their old paths.
 //! - [`coupling`]: one passage of a multibody train coupled to the bridge (VBI, seed 002 Eq. 8).
 //! - [`rules`]: code rules for the mode cut-off and the time step, and the warnings they raise.
 //!
@@ -27,7 +30,9 @@ pub mod modal;
 pub mod passage;
 pub mod record;
 pub mod rules;
+pub mod run;
 pub mod sweep;
+pub mod tlm;
 pub mod train;
 pub mod vehicle;
 

@@ -3,14 +3,16 @@
 //! Both methods here are linear one-step maps of the state (q, q̇) and the load samples
 //! (f_n, f_{n+1}); each reduces to a per-mode [`StepCoefficients`] set, so the inner loop is
 //! the same six multiply-adds per mode and step whichever method is chosen.
+//! [`ModalStepper`] steps all modes of a bridge block by block (the one integrator of the
+//! moving-load engine, [`crate::tlm`]).
 
 pub mod exact;
-pub mod modal_integrator;
+pub mod modal_stepper;
 pub mod newmark;
 pub mod stability;
 
 pub use crate::record::ModalHistory;
-pub use modal_integrator::integrate_modal;
+pub use modal_stepper::{ModalStepCoefficients, ModalStepper};
 
 /// How to integrate the modal equations.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -7,57 +7,20 @@
 //! then costs one cubic per mode and step (Horner) instead of one Hermite evaluation per mode,
 //! axle on the bridge and rail — the bulk of a moving-load run before this table.
 //!
-//! The forces equal [`crate::passage::moving_load_forces`] to rounding. Where the passage
-//! counts an axle standing exactly on the end of a rail (closed interval) and the shape there
-//! is not zero (elastic bearings), the table's pieces would not: within a few ulps of such an
-//! end the step is evaluated axle by axle as the passage does.
+//! The forces equal those of [`super::StepForces`] to rounding. Where a passage counts an
+//! axle standing exactly on the end of a rail (closed interval) and the shape there is not
+//! zero (elastic bearings), the table's pieces would not: within a few ulps of such an end the
+//! step is evaluated axle by axle as [`super::StepForces`] does.
+//!
+//! Building the table costs about as much as evaluating one passage step by step (one piece
+//! per node and axle, each summing the axles over it), so it pays for itself only when it
+//! serves several speeds: the law of [`super::MovingLoadSweep`], not of a single passage.
 
-use crate::modal::{ModalBridge, RailLine};
+use crate::modal::ModalBridge;
 use crate::train::AxleTrain;
 
-use super::moving_load::TrainOnTrack;
-
-/// Monomial weights of the Hermite basis (v₀, h·v₀', v₁, h·v₁') for u⁰..u³, per unit h:
-/// ψ(u) = Σ_m u^m Σ_b W[m][b]·basis_b with the slope entries scaled by h.
-const MONOMIAL_WEIGHTS: [[f64; 4]; 4] = [
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [-3.0, -2.0, 3.0, -1.0],
-    [2.0, 1.0, -2.0, 1.0],
-];
-
-/// Segment cubics of one loaded line: a rail, or both rails when they share their nodes.
-struct Line {
-    x: Vec<f64>,
-    /// `[segment][power][mode]`: Σ_rails share·ψ_j on the segment as a cubic in
-    /// u = (x − x_i)/h_i.
-    cubics: Vec<f64>,
-}
-
-impl Line {
-    fn new(rails: &[(&RailLine, f64)], nm: usize) -> Self {
-        let x = rails[0].0.positions().to_vec();
-        let n_seg = x.len() - 1;
-        let mut cubics = vec![0.0; n_seg * 4 * nm];
-        for i in 0..n_seg {
-            let h = x[i + 1] - x[i];
-            for (m, w) in MONOMIAL_WEIGHTS.iter().enumerate() {
-                let w = [w[0], w[1] * h, w[2], w[3] * h];
-                let out = &mut cubics[(i * 4 + m) * nm..(i * 4 + m + 1) * nm];
-                for (rail, share) in rails {
-                    rail.accumulate_weighted(&w, i, *share, out);
-                }
-            }
-        }
-        Line { x, cubics }
-    }
-
-    /// Segment holding x (the line's own rule: a node starts the segment to its right).
-    fn segment(&self, x: f64) -> usize {
-        let n = self.x.len();
-        self.x.partition_point(|&xi| xi <= x).clamp(1, n - 1) - 1
-    }
-}
+use super::forces::{add_axle_forces, ForceLaw, LoadLine};
+use super::TrainOnTrack;
 
 /// Piecewise-cubic modal force of one train on one track.
 pub struct LoadTable {
@@ -67,6 +30,9 @@ pub struct LoadTable {
     coeffs: Vec<f64>,
     /// Sorted first-axle positions where some axle stands on the end of a rail.
     end_events: Vec<f64>,
+    /// The loaded lines and the track extent, for the steps at the end events.
+    lines: Vec<LoadLine>,
+    extent: (f64, f64),
     nm: usize,
 }
 
@@ -76,15 +42,7 @@ impl LoadTable {
         let nm = bridge.n_modes();
         let track = train.track;
         let (left, right) = (&bridge.rails()[track.left], &bridge.rails()[track.right]);
-        let (s_left, s_right) = (track.left_share, 1.0 - track.left_share);
-        let lines = if left.positions() == right.positions() {
-            vec![Line::new(&[(left, s_left), (right, s_right)], nm)]
-        } else {
-            vec![
-                Line::new(&[(left, s_left)], nm),
-                Line::new(&[(right, s_right)], nm),
-            ]
-        };
+        let lines = LoadLine::of_track(bridge, track);
         let axles = train.train.positions();
         let loads = train.train.loads();
 
@@ -112,7 +70,7 @@ impl LoadTable {
             let mid = 0.5 * (sa + sb);
             let out = &mut coeffs[p * 4 * nm..(p + 1) * 4 * nm];
             for line in &lines {
-                let (x_first, x_last) = (line.x[0], line.x[line.x.len() - 1]);
+                let (x_first, x_last) = line.ends();
                 // Axles on this line over the piece: x_first <= mid − a_k <= x_last.
                 let first = axles.partition_point(|&a| a < mid - x_last);
                 let last = axles.partition_point(|&a| a <= mid - x_first);
@@ -131,6 +89,8 @@ impl LoadTable {
             breaks,
             coeffs,
             end_events,
+            lines,
+            extent: track.extent(bridge),
             nm,
         }
     }
@@ -141,34 +101,31 @@ impl LoadTable {
     }
 
     /// Modal forces `[step][mode]` with the first axle at x0 + v·n·dt, n = 0..n_steps —
-    /// the same samples as [`crate::passage::moving_load_forces`].
+    /// the same samples as [`super::moving_load_forces`].
     pub fn forces(
         &self,
-        bridge: &ModalBridge,
-        train: &TrainOnTrack,
+        train: &AxleTrain,
         speed: f64,
         x0: f64,
         dt: f64,
         n_steps: usize,
     ) -> Vec<f64> {
         let mut forces = vec![0.0; n_steps * self.nm];
-        self.sampler(bridge, train, speed, x0, dt)
-            .fill(0, &mut forces);
+        self.sampler(train, speed, x0, dt).fill(0, &mut forces);
         forces
     }
 
-    /// A sampler of the forces of one run, block by block in increasing step order.
+    /// A sampler of the forces of one run of `train` (the train the table was built for) at
+    /// `speed` [m/s], first axle at `x0` [m] at t = 0, step `dt` [s].
     pub fn sampler<'a>(
         &'a self,
-        bridge: &'a ModalBridge,
-        train: &'a TrainOnTrack,
+        train: &'a AxleTrain,
         speed: f64,
         x0: f64,
         dt: f64,
     ) -> ForceSampler<'a> {
         ForceSampler {
             table: self,
-            bridge,
             train,
             speed,
             x0,
@@ -182,8 +139,7 @@ impl LoadTable {
 /// The forces of one run (a speed and a start) from a [`LoadTable`], with its cursors.
 pub struct ForceSampler<'a> {
     table: &'a LoadTable,
-    bridge: &'a ModalBridge,
-    train: &'a TrainOnTrack,
+    train: &'a AxleTrain,
     speed: f64,
     x0: f64,
     dt: f64,
@@ -191,10 +147,9 @@ pub struct ForceSampler<'a> {
     event: usize,
 }
 
-impl ForceSampler<'_> {
-    /// Writes the `[step][mode]` forces of steps `first..first + out.len()/n_modes` into `out`.
+impl ForceLaw for ForceSampler<'_> {
     /// Blocks must come in increasing step order (the cursors only move forward).
-    pub fn fill(&mut self, first: usize, out: &mut [f64]) {
+    fn fill(&mut self, first: usize, out: &mut [f64]) {
         let t = self.table;
         let nm = t.nm;
         for (b, row) in out.chunks_exact_mut(nm).enumerate() {
@@ -207,7 +162,7 @@ impl ForceSampler<'_> {
                 self.event += 1;
             }
             if self.event < t.end_events.len() && t.end_events[self.event] <= s + tol {
-                direct_row(self.bridge, &self.train.train, self.train.track, s, row);
+                add_axle_forces(&t.lines, t.extent, self.train, s, row);
                 continue;
             }
             if t.breaks.len() < 2 || s < t.breaks[0] || s >= t.breaks[t.breaks.len() - 1] {
@@ -242,33 +197,12 @@ fn add_substituted(p: &[f64], alpha: f64, beta: f64, scale: f64, nm: usize, out:
     }
 }
 
-/// One step of the passage's force computation (the same operations as
-/// [`crate::passage::moving_load_forces`]).
-fn direct_row(
-    bridge: &ModalBridge,
-    train: &AxleTrain,
-    track: crate::passage::Track,
-    front: f64,
-    row: &mut [f64],
-) {
-    let (left, right) = (&bridge.rails()[track.left], &bridge.rails()[track.right]);
-    let (xa, xb) = track.extent(bridge);
-    let (s_left, s_right) = (track.left_share, 1.0 - track.left_share);
-    let positions = train.positions();
-    let loads = train.loads();
-    let first = positions.partition_point(|&a| a < front - xb);
-    let last = positions.partition_point(|&a| a <= front - xa);
-    for k in first..last {
-        let x = front - positions[k];
-        left.accumulate(x, -loads[k] * s_left, row);
-        right.accumulate(x, -loads[k] * s_right, row);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::passage::{moving_load_forces, Track};
+    use crate::modal::RailLine;
+    use crate::run::Track;
+    use crate::tlm::moving_load_forces;
 
     fn rail(name: &str, x: Vec<f64>, nm: usize, phase: f64) -> RailLine {
         let values: Vec<f64> = x
@@ -278,7 +212,7 @@ mod tests {
         RailLine::new(name, x, values, None, nm).unwrap()
     }
 
-    /// The table's forces equal the passage's axle-by-axle forces to rounding, for rails that
+    /// The table's forces equal the step-by-step forces to rounding, for rails that
     /// share their nodes and rails that do not, with non-zero shapes at the rail ends, and at
     /// speeds that put axles exactly on the ends.
     #[test]
@@ -316,7 +250,7 @@ mod tests {
                 let n = 1500;
                 let direct =
                     moving_load_forces(&bridge, &train.train, train.track, speed, x0, dt, n);
-                let tabled = table.forces(&bridge, &train, speed, x0, dt, n);
+                let tabled = table.forces(&train.train, speed, x0, dt, n);
                 let scale = direct.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
                 let err = direct
                     .iter()

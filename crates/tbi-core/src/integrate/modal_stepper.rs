@@ -1,13 +1,11 @@
-//! Block-by-block integration of the modal equations, for runs that only keep peaks.
-//!
-//! Same recurrence and the same floating-point operations, in the same order, as
-//! [`crate::integrate::integrate_modal`]: starting from rest with q̈₀ = f₀,
-//! (q, q̇)ₙ₊₁ = A (q, q̇)ₙ + B (fₙ, fₙ₊₁) and q̈ₙ₊₁ = fₙ₊₁ − c q̇ₙ₊₁ − k qₙ₊₁. So a sweep
-//! record equals the peaks of a full [`crate::passage`] history up to the rounding of the
-//! projection onto the output points.
+//! Block-by-block integration of the uncoupled modal equations q̈ + c q̇ + k q = f
+//! (c = 2ζω [1/s], k = ω² [1/s²], unit modal mass), from rest:
+//! q₀ = q̇₀ = 0, q̈₀ = f₀; (q, q̇)ₙ₊₁ = A (q, q̇)ₙ + B (fₙ, fₙ₊₁) with the per-mode
+//! [`StepCoefficients`] of the method; q̈ₙ₊₁ = fₙ₊₁ − c q̇ₙ₊₁ − k qₙ₊₁ (equilibrium).
+//! The state lives between blocks, so a run never needs its whole force history at once.
 
 use crate::error::{Error, Result};
-use crate::integrate::{Method, StepCoefficients};
+use super::{Method, StepCoefficients};
 use crate::modal::ModalBridge;
 
 /// Per-mode step coefficients of a bridge for one method and time step (shared by all runs),
@@ -123,7 +121,7 @@ impl<'a> ModalStepper<'a> {
                 ar[j] = f1 - c[j] * v1 - k[j] * q1;
             }
         }
-        // Checked once a block: the first non-finite value is the one integrate_modal reports.
+        // Checked once a block, reporting the first non-finite displacement.
         if let Some(bad) = q_out[..nb * nm].iter().position(|x| !x.is_finite()) {
             let n = self.next + bad / nm;
             return Err(Error::NonFinite {
@@ -140,12 +138,27 @@ impl<'a> ModalStepper<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrate::integrate_modal;
     use crate::modal::RailLine;
 
-    /// Blocks of any size reproduce `integrate_modal` bit for bit.
+    /// The recurrence written out step by step, mode by mode.
+    fn scalar(co: &[StepCoefficients], c: &[f64], k: &[f64], f: &[f64]) -> [Vec<f64>; 3] {
+        let nm = co.len();
+        let nt = f.len() / nm;
+        let (mut q, mut v, mut a) = (vec![0.0; nt * nm], vec![0.0; nt * nm], f.to_vec());
+        for n in 1..nt {
+            for j in 0..nm {
+                let (p, i, s) = ((n - 1) * nm + j, n * nm + j, &co[j]);
+                q[i] = s.a[0][0] * q[p] + s.a[0][1] * v[p] + s.b[0][0] * f[p] + s.b[0][1] * f[i];
+                v[i] = s.a[1][0] * q[p] + s.a[1][1] * v[p] + s.b[1][0] * f[p] + s.b[1][1] * f[i];
+                a[i] = f[i] - c[j] * v[i] - k[j] * q[i];
+            }
+        }
+        [q, v, a]
+    }
+
+    /// Blocks of any size reproduce the recurrence stepped in one go, bit for bit.
     #[test]
-    fn blocks_equal_whole_history() {
+    fn blocks_equal_the_recurrence() {
         let x = vec![0.0, 10.0, 20.0];
         let rail = RailLine::new("r", x, vec![0.0, 0.0, 1.0, 0.5, 0.0, 0.0], None, 2).unwrap();
         let bridge = ModalBridge::new(vec![3.0, 11.0], vec![0.02, 0.01], vec![rail]).unwrap();
@@ -154,11 +167,16 @@ mod tests {
             .map(|i| ((i as f64) * 0.37).sin() * 1e3)
             .collect();
         let dt = 2e-3;
+        let (w, z) = (bridge.omegas(), bridge.damping().to_vec());
         for method in [Method::AVERAGE_ACCELERATION, Method::PiecewiseLinearExact] {
-            let whole = integrate_modal(&forces, 2, &bridge.omegas(), bridge.damping(), dt, method)
-                .unwrap();
-            let co = ModalStepCoefficients::new(&bridge, method, dt);
-            let mut st = ModalStepper::new(&co);
+            let co: Vec<StepCoefficients> = (0..2)
+                .map(|j| StepCoefficients::for_mode(method, w[j], z[j], dt))
+                .collect();
+            let c: Vec<f64> = (0..2).map(|j| 2.0 * z[j] * w[j]).collect();
+            let k: Vec<f64> = w.iter().map(|w| w * w).collect();
+            let [q_want, v_want, a_want] = scalar(&co, &c, &k, &forces);
+            let steps = ModalStepCoefficients::new(&bridge, method, dt);
+            let mut st = ModalStepper::new(&steps);
             let (mut q, mut v, mut a) = (Vec::new(), Vec::new(), Vec::new());
             let mut done = 0;
             for nb in [1usize, 7, 100, 409] {
@@ -171,9 +189,26 @@ mod tests {
                 done += nb;
             }
             assert_eq!(done, nt);
-            assert_eq!(q, whole.q);
-            assert_eq!(v, whole.qd);
-            assert_eq!(a, whole.qdd);
+            assert_eq!(q, q_want);
+            assert_eq!(v, v_want);
+            assert_eq!(a, a_want);
+        }
+    }
+
+    /// A diverging integration names the first non-finite step and mode.
+    #[test]
+    fn divergence_is_reported() {
+        let rail = RailLine::new("r", vec![0.0, 1.0], vec![0.0, 1.0], None, 1).unwrap();
+        let bridge = ModalBridge::new(vec![3.0], vec![0.0], vec![rail]).unwrap();
+        let steps = ModalStepCoefficients::new(&bridge, Method::AVERAGE_ACCELERATION, 1e-3);
+        let mut forces = vec![1.0; 10];
+        forces[6] = f64::INFINITY;
+        let mut st = ModalStepper::new(&steps);
+        let mut b = vec![0.0; 10];
+        let (mut v, mut a) = (b.clone(), b.clone());
+        match st.advance(&forces, 0, &mut b, &mut v, &mut a) {
+            Err(crate::Error::NonFinite { step, mode, .. }) => assert_eq!((step, mode), (6, 0)),
+            other => panic!("{other:?}"),
         }
     }
 }

@@ -1,35 +1,22 @@
-//! The moving-load (TLM) run kernel: one passage reduced to deck peaks.
-//!
-//! Same loads and integration as [`crate::passage::simulate_moving_loads`], with the response
-//! projected block by block onto the output points (see [`super::peaks`]). With a low-pass,
-//! the modal accelerations of the whole run are filtered first (the filter is linear and
-//! time-invariant, so filtering the m modal signals and projecting equals filtering every
-//! output point) and then projected.
+//! The moving-load sweep kernel: the engine of [`super::step_passage`] with the forces of a
+//! [`LoadTable`] (one per train, shared by its speeds) and a peak recorder — plain peaks, or
+//! peaks after the low-pass ([`crate::record`]).
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 
 use crate::error::{Error, Result};
-use crate::integrate::Method;
+use crate::integrate::ModalStepCoefficients;
 use crate::modal::{ModalBridge, OutputPoints};
-use crate::passage::{moving_load_forces, passage_steps, PassageOptions, Track};
+use crate::record::{LowpassPeakRecorder, PeakRecorder, Projection, SosFilter, BLOCK_STEPS};
 use crate::rules::{check_run, Warning};
-use crate::train::AxleTrain;
-
-use crate::record::{
-    LowpassPeakRecorder, ModalBlock, PeakRecorder, Projection, Recorder, SosFilter, BLOCK_STEPS,
-};
-
+use crate::run::steps::check_outputs;
+use crate::run::{passage_steps, PassageOptions};
+use crate::sweep::run::{check_run_spec, RunKernel, RunRecord, RunSpec};
+use super::engine::step_passage;
+use super::forces::moving_load_forces;
 use super::load_table::LoadTable;
-use super::modal_stepper::{ModalStepCoefficients, ModalStepper};
-use super::run::{check_run_spec, RunKernel, RunRecord, RunSpec};
-
-/// A train and the rails it runs on (each train may carry its own rail share).
-#[derive(Debug, Clone)]
-pub struct TrainOnTrack {
-    pub train: AxleTrain,
-    pub track: Track,
-}
+use super::TrainOnTrack;
 
 /// Moving-load runs of a fleet over one bridge, reduced to peaks at the output points.
 pub struct MovingLoadSweep<'a> {
@@ -54,17 +41,8 @@ impl<'a> MovingLoadSweep<'a> {
         opts: &PassageOptions,
         lowpass: Option<&'a SosFilter>,
     ) -> Result<Self> {
-        validate_options(opts, bridge)?;
-        if outputs.n_modes() != bridge.n_modes() {
-            return Err(Error::invalid(
-                "outputs",
-                outputs.n_modes(),
-                format!(
-                    "output shapes have a different number of modes than the bridge ({})",
-                    bridge.n_modes()
-                ),
-            ));
-        }
+        opts.validate(bridge)?;
+        check_outputs(bridge, outputs)?;
         if trains.is_empty() {
             return Err(Error::invalid(
                 "trains",
@@ -73,7 +51,8 @@ impl<'a> MovingLoadSweep<'a> {
             ));
         }
         for t in trains {
-            validate_track(&t.track, bridge, &t.train.name)?;
+            t.track
+                .validate(bridge, &format!("train {} track", t.train.name))?;
         }
         Ok(MovingLoadSweep {
             bridge,
@@ -100,53 +79,20 @@ impl<'a> MovingLoadSweep<'a> {
         &self.warnings
     }
 
-    /// Steps run `run` (first axle at `x0`, `nt` steps) and feeds the modal state to
-    /// `recorder`; `None` when cancelled.
-    fn step<R: Recorder>(
+    /// The passage of `run` (first axle at `x0`, `nt` steps) recorded by `recorder`;
+    /// `None` when cancelled.
+    fn step<R: crate::record::Recorder>(
         &self,
         run: &RunSpec,
         x0: f64,
         nt: usize,
-        mut recorder: R,
+        recorder: R,
         cancel: &AtomicBool,
     ) -> Result<Option<R::Output>> {
-        let t = &self.trains[run.train];
-        let dt = self.opts.dt;
         let table = self.table(run.train);
-        let mut sampler = table.sampler(self.bridge, t, run.speed, x0, dt);
-        let nm = self.bridge.n_modes();
-        let mut stepper = ModalStepper::new(&self.steps);
-        let mut qb = vec![0.0; BLOCK_STEPS * nm];
-        let (mut vb, mut ab) = (qb.clone(), qb.clone());
-        // Forces of a block: the step before it (row 0, kept in `last`), then its own steps.
-        let mut fb = vec![0.0; (BLOCK_STEPS + 1) * nm];
-        let mut last = vec![0.0; nm];
-        let mut start = 0;
-        while start < nt {
-            if cancel.load(Ordering::Relaxed) {
-                return Ok(None);
-            }
-            let nb = BLOCK_STEPS.min(nt - start);
-            let (first, rows) = if start == 0 {
-                (0, 0..nb)
-            } else {
-                fb[..nm].copy_from_slice(&last);
-                (start - 1, 1..nb + 1)
-            };
-            sampler.fill(start, &mut fb[rows.start * nm..rows.end * nm]);
-            last.copy_from_slice(&fb[(rows.end - 1) * nm..rows.end * nm]);
-            let (q, v, a) = (&mut qb[..nb * nm], &mut vb[..nb * nm], &mut ab[..nb * nm]);
-            stepper.advance(&fb, first, q, v, a)?;
-            recorder.record(&ModalBlock {
-                first: start,
-                n_modes: nm,
-                q,
-                qd: v,
-                qdd: a,
-            })?;
-            start += nb;
-        }
-        recorder.finish().map(Some)
+        let train = &self.trains[run.train].train;
+        let mut forces = table.sampler(train, run.speed, x0, self.opts.dt);
+        step_passage(&self.steps, &mut forces, nt, recorder, Some(cancel))
     }
 
     fn layout(&self, run: &RunSpec) -> (f64, usize, f64) {
@@ -216,14 +162,10 @@ pub fn quasi_static_peaks(
     if !(dx.is_finite() && dx > 0.0) {
         return Err(Error::invalid("dx", dx, "must be finite and positive [m]"));
     }
-    validate_track(&train.track, bridge, &train.train.name)?;
-    if outputs.n_modes() != bridge.n_modes() {
-        return Err(Error::invalid(
-            "outputs",
-            outputs.n_modes(),
-            "output shapes have a different number of modes than the bridge",
-        ));
-    }
+    train
+        .track
+        .validate(bridge, &format!("train {} track", train.train.name))?;
+    check_outputs(bridge, outputs)?;
     let (xa, xb) = train.track.extent(bridge);
     let x0 = x_start.unwrap_or(xa);
     // Positions x0 + n dx: a "passage" at 1 m/s with step dx and no free vibration.
@@ -250,59 +192,13 @@ pub fn quasi_static_peaks(
     Ok(peaks)
 }
 
-fn validate_track(track: &Track, bridge: &ModalBridge, train: &str) -> Result<()> {
-    let n = bridge.rails().len();
-    for (name, i) in [("left rail", track.left), ("right rail", track.right)] {
-        if i >= n {
-            return Err(Error::invalid(
-                format!("train {train} track {name}"),
-                i,
-                format!("the bridge has {n} rail lines"),
-            ));
-        }
-    }
-    if !(0.0..=1.0).contains(&track.left_share) {
-        return Err(Error::invalid(
-            format!("train {train} left_share"),
-            track.left_share,
-            "must be in [0, 1]",
-        ));
-    }
-    Ok(())
-}
-
-fn validate_options(opts: &PassageOptions, bridge: &ModalBridge) -> Result<()> {
-    if !(opts.dt.is_finite() && opts.dt > 0.0) {
-        return Err(Error::invalid(
-            "dt",
-            opts.dt,
-            "must be finite and positive [s]",
-        ));
-    }
-    if !(opts.tail_s.is_finite() && opts.tail_s >= 0.0) {
-        return Err(Error::invalid(
-            "tail_s",
-            opts.tail_s,
-            "must be finite and >= 0 [s]",
-        ));
-    }
-    if let Some(x) = opts.x_start {
-        if !x.is_finite() {
-            return Err(Error::invalid("x_start", x, "must be finite [m]"));
-        }
-    }
-    if let Method::Newmark { gamma, beta } = opts.method {
-        crate::passage::check_newmark_step(bridge, gamma, beta, opts.dt)?;
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::modal::RailLine;
-    use crate::passage::simulate_moving_loads;
-    use crate::passage::Response;
+    use crate::run::{Response, Track};
+    use crate::tlm::simulate_moving_loads;
+    use crate::train::AxleTrain;
 
     /// A simply supported span sampled at 51 nodes: ψ_n = sin(nπx/L), three modes.
     fn span() -> (ModalBridge, OutputPoints) {
