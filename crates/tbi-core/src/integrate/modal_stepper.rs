@@ -8,17 +8,19 @@ use crate::error::{Error, Result};
 use super::{Method, StepCoefficients};
 use crate::modal::ModalBridge;
 
-/// Per-mode step coefficients of a bridge for one method and time step (shared by all runs),
-/// stored mode-contiguous so that a step over all modes vectorises.
+/// One mode's step: the [`StepCoefficients`] with c = 2ζω and k = ω².
+#[derive(Debug, Clone, Copy)]
+struct ModeStep {
+    a: [[f64; 2]; 2],
+    b: [[f64; 2]; 2],
+    c: f64,
+    k: f64,
+}
+
+/// Per-mode step coefficients of a bridge for one method and time step (shared by all runs).
 #[derive(Debug, Clone)]
 pub struct ModalStepCoefficients {
-    /// `a[r][c][mode]`, `b[r][c][mode]` of [`StepCoefficients`].
-    a: [[Vec<f64>; 2]; 2],
-    b: [[Vec<f64>; 2]; 2],
-    /// 2ζω per mode.
-    c: Vec<f64>,
-    /// ω² per mode.
-    k: Vec<f64>,
+    modes: Vec<ModeStep>,
     dt: f64,
 }
 
@@ -26,27 +28,22 @@ impl ModalStepCoefficients {
     pub fn new(bridge: &ModalBridge, method: Method, dt: f64) -> Self {
         let omega = bridge.omegas();
         let zeta = bridge.damping();
-        let co: Vec<StepCoefficients> = (0..omega.len())
-            .map(|j| StepCoefficients::for_mode(method, omega[j], zeta[j], dt))
+        let modes = (0..omega.len())
+            .map(|j| {
+                let co = StepCoefficients::for_mode(method, omega[j], zeta[j], dt);
+                ModeStep {
+                    a: co.a,
+                    b: co.b,
+                    c: 2.0 * zeta[j] * omega[j],
+                    k: omega[j] * omega[j],
+                }
+            })
             .collect();
-        let pick = |f: &dyn Fn(&StepCoefficients) -> f64| co.iter().map(f).collect::<Vec<f64>>();
-        ModalStepCoefficients {
-            a: [
-                [pick(&|s| s.a[0][0]), pick(&|s| s.a[0][1])],
-                [pick(&|s| s.a[1][0]), pick(&|s| s.a[1][1])],
-            ],
-            b: [
-                [pick(&|s| s.b[0][0]), pick(&|s| s.b[0][1])],
-                [pick(&|s| s.b[1][0]), pick(&|s| s.b[1][1])],
-            ],
-            c: (0..omega.len()).map(|j| 2.0 * zeta[j] * omega[j]).collect(),
-            k: omega.iter().map(|w| w * w).collect(),
-            dt,
-        }
+        ModalStepCoefficients { modes, dt }
     }
 
     pub fn n_modes(&self) -> usize {
-        self.c.len()
+        self.modes.len()
     }
 }
 
@@ -85,40 +82,35 @@ impl<'a> ModalStepper<'a> {
         let nm = self.co.n_modes();
         let nb = q_out.len() / nm;
         debug_assert!(first <= self.next.saturating_sub(1));
-        for b in 0..nb {
+        let (modes, qs, vs) = (&self.co.modes[..], &mut self.q[..], &mut self.v[..]);
+        let rows = q_out
+            .chunks_exact_mut(nm)
+            .zip(qd_out.chunks_exact_mut(nm))
+            .zip(qdd_out.chunks_exact_mut(nm))
+            .take(nb);
+        for (b, ((qr, vr), ar)) in rows.enumerate() {
             let n = self.next + b;
             let row = (n - first) * nm;
-            let (qr, vr, ar) = (
-                &mut q_out[b * nm..(b + 1) * nm],
-                &mut qd_out[b * nm..(b + 1) * nm],
-                &mut qdd_out[b * nm..(b + 1) * nm],
-            );
             if n == 0 {
                 qr.fill(0.0);
                 vr.fill(0.0);
                 ar.copy_from_slice(&forces[row..row + nm]);
                 continue;
             }
-            let prev = row - nm;
-            // Slices of length nm up front, so the loop has no bounds checks and vectorises.
-            let co = self.co;
-            let (a00, a01) = (&co.a[0][0][..nm], &co.a[0][1][..nm]);
-            let (a10, a11) = (&co.a[1][0][..nm], &co.a[1][1][..nm]);
-            let (b00, b01) = (&co.b[0][0][..nm], &co.b[0][1][..nm]);
-            let (b10, b11) = (&co.b[1][0][..nm], &co.b[1][1][..nm]);
-            let (c, k) = (&co.c[..nm], &co.k[..nm]);
-            let (f0s, f1s) = (&forces[prev..row], &forces[row..row + nm]);
-            let (qs, vs) = (&mut self.q[..nm], &mut self.v[..nm]);
-            let (qr, vr, ar) = (&mut qr[..nm], &mut vr[..nm], &mut ar[..nm]);
-            for j in 0..nm {
-                let (q0, v0, f0, f1) = (qs[j], vs[j], f0s[j], f1s[j]);
-                let q1 = a00[j] * q0 + a01[j] * v0 + b00[j] * f0 + b01[j] * f1;
-                let v1 = a10[j] * q0 + a11[j] * v0 + b10[j] * f0 + b11[j] * f1;
-                qs[j] = q1;
-                vs[j] = v1;
-                qr[j] = q1;
-                vr[j] = v1;
-                ar[j] = f1 - c[j] * v1 - k[j] * q1;
+            let (f0s, f1s) = (&forces[row - nm..row], &forces[row..row + nm]);
+            // Zipped iterators: no bounds checks in the loop over the modes.
+            let state = modes.iter().zip(qs.iter_mut()).zip(vs.iter_mut());
+            let loads = f0s.iter().zip(f1s);
+            let out = qr.iter_mut().zip(vr.iter_mut()).zip(ar.iter_mut());
+            for (((m, q), v), ((f0, f1), ((qo, vo), ao))) in state.zip(loads.zip(out)) {
+                let (q0, v0, f0, f1) = (*q, *v, *f0, *f1);
+                let q1 = m.a[0][0] * q0 + m.a[0][1] * v0 + m.b[0][0] * f0 + m.b[0][1] * f1;
+                let v1 = m.a[1][0] * q0 + m.a[1][1] * v0 + m.b[1][0] * f0 + m.b[1][1] * f1;
+                *q = q1;
+                *v = v1;
+                *qo = q1;
+                *vo = v1;
+                *ao = f1 - m.c * v1 - m.k * q1;
             }
         }
         // Checked once a block, reporting the first non-finite displacement.

@@ -1,8 +1,6 @@
 //! Full histories at the output points: w = Ψ ξ, ẇ = Ψ ξ̇, ẅ = Ψ ξ̈ at every step.
 
-use nalgebra::DMatrix;
-
-use super::{ModalBlock, Recorder};
+use super::{ModalBlock, Projection, Recorder};
 use crate::error::{Error, Result};
 use crate::modal::OutputPoints;
 
@@ -52,16 +50,11 @@ impl Histories {
     /// modal history when `keep_modal`.
     pub fn project(modal: ModalHistory, outputs: &OutputPoints, keep_modal: bool) -> Self {
         let (nt, nm, np) = (modal.n_steps, modal.n_modes, outputs.len());
-        // Column-major: Ψ is np × nm, Q is nm × nt, so Y = Ψ Q (np × nt) is [step][point]
-        // row-major. The product goes through nalgebra's GEMM (matrixmultiply, vectorised and
-        // blocked, when every dimension exceeds 5; else column by column).
-        let psi = DMatrix::from_row_slice(np, nm, outputs.shapes());
+        let psi = Projection::new(outputs.shapes(), np, nm);
         let project = |series: &[f64]| -> Vec<f64> {
-            if np == 0 {
-                return Vec::new();
-            }
-            let q = DMatrix::from_column_slice(nm, nt, series);
-            (&psi * &q).data.into()
+            let mut out = vec![0.0; nt * np];
+            psi.project(series, &mut out);
+            out
         };
         Histories {
             n_steps: nt,
@@ -73,22 +66,33 @@ impl Histories {
     }
 }
 
-/// Records the whole modal history and projects it onto the output points at the end.
+/// Projects every block onto the output points as it comes (and keeps the modal history when
+/// asked).
 #[derive(Debug, Clone)]
 pub struct HistoryRecorder<'a> {
     outputs: &'a OutputPoints,
-    keep_modal: bool,
-    modal: ModalHistory,
+    projection: Projection,
+    modal: Option<ModalHistory>,
+    h: Histories,
 }
 
 impl<'a> HistoryRecorder<'a> {
     /// A recorder for `outputs`, with room for `n_steps` steps; `keep_modal` keeps the modal
     /// coordinates in [`Histories::modal`].
     pub fn new(outputs: &'a OutputPoints, keep_modal: bool, n_steps: usize) -> Self {
+        let (np, nm) = (outputs.len(), outputs.n_modes());
+        let series = || Vec::with_capacity(n_steps * np);
         HistoryRecorder {
             outputs,
-            keep_modal,
-            modal: ModalHistory::with_capacity(n_steps, outputs.n_modes()),
+            projection: Projection::new(outputs.shapes(), np, nm),
+            modal: keep_modal.then(|| ModalHistory::with_capacity(n_steps, nm)),
+            h: Histories {
+                n_steps: 0,
+                displacement: series(),
+                velocity: series(),
+                acceleration: series(),
+                modal: None,
+            },
         }
     }
 }
@@ -97,25 +101,40 @@ impl Recorder for HistoryRecorder<'_> {
     type Output = Histories;
 
     fn record(&mut self, block: &ModalBlock<'_>) -> Result<()> {
-        let m = &mut self.modal;
-        if block.n_modes != m.n_modes || block.first != m.n_steps {
+        let nm = self.outputs.n_modes();
+        if block.n_modes != nm || block.first != self.h.n_steps {
             return Err(Error::invalid(
                 "modal block",
                 format!("step {} of {} modes", block.first, block.n_modes),
                 format!(
                     "expected step {} of {} modes (blocks in step order)",
-                    m.n_steps, m.n_modes
+                    self.h.n_steps, nm
                 ),
             ));
         }
-        m.q.extend_from_slice(block.q);
-        m.qd.extend_from_slice(block.qd);
-        m.qdd.extend_from_slice(block.qdd);
-        m.n_steps += block.n_steps();
+        let np = self.projection.n_points();
+        let nb = block.n_steps();
+        for (series, y) in [
+            (block.q, &mut self.h.displacement),
+            (block.qd, &mut self.h.velocity),
+            (block.qdd, &mut self.h.acceleration),
+        ] {
+            let start = y.len();
+            y.resize(start + nb * np, 0.0);
+            self.projection.project(series, &mut y[start..]);
+        }
+        if let Some(m) = self.modal.as_mut() {
+            m.q.extend_from_slice(block.q);
+            m.qd.extend_from_slice(block.qd);
+            m.qdd.extend_from_slice(block.qdd);
+            m.n_steps += nb;
+        }
+        self.h.n_steps += nb;
         Ok(())
     }
 
-    fn finish(self) -> Result<Histories> {
-        Ok(Histories::project(self.modal, self.outputs, self.keep_modal))
+    fn finish(mut self) -> Result<Histories> {
+        self.h.modal = self.modal;
+        Ok(self.h)
     }
 }

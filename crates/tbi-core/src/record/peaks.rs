@@ -4,7 +4,7 @@
 //! (Y = Ψ Q_block through nalgebra's GEMM) and reduced to the maximum magnitude per point, so
 //! a run costs O(block × points) memory instead of O(steps × points).
 
-use nalgebra::{DMatrix, DMatrixView};
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
 
 use super::{ModalBlock, Recorder};
 use crate::error::Result;
@@ -13,10 +13,17 @@ use crate::error::Result;
 /// block (points × steps) stays in cache.
 pub const BLOCK_STEPS: usize = 256;
 
+/// Above this size in every dimension (points, modes, steps) a block goes through
+/// nalgebra's GEMM (matrixmultiply); at or below it nalgebra would multiply column by column,
+/// which [`Projection::project`] does itself without the per-column call.
+const SMALL_DIM: usize = 5;
+
 /// The output-point shapes Ψ (points × modes) ready for projection.
 #[derive(Debug, Clone)]
 pub struct Projection {
     psi: DMatrix<f64>,
+    /// Ψ `[point][mode]` row-major, for the small products.
+    rows: Vec<f64>,
 }
 
 impl Projection {
@@ -24,6 +31,48 @@ impl Projection {
     pub fn new(shapes: &[f64], n_points: usize, n_modes: usize) -> Self {
         Projection {
             psi: DMatrix::from_row_slice(n_points, n_modes, shapes),
+            rows: shapes[..n_points * n_modes].to_vec(),
+        }
+    }
+
+    /// Y = Ψ Q: the `[step][point]` projection `out` of a `[step][mode]` block (any number
+    /// of steps). The same products, summed in the same order (mode by mode), as nalgebra's
+    /// `gemm`: matrixmultiply above [`SMALL_DIM`] in every dimension, else per point
+    /// y = Ψ_p0 q_0 + Ψ_p1 q_1 + … as its column-by-column path.
+    pub fn project(&self, block: &[f64], out: &mut [f64]) {
+        let (np, nm) = (self.n_points(), self.n_modes());
+        if np == 0 {
+            return;
+        }
+        if nm == 0 {
+            out.fill(0.0);
+            return;
+        }
+        let nb = block.len() / nm;
+        let out = &mut out[..nb * np];
+        if np > SMALL_DIM && nm > SMALL_DIM && nb > SMALL_DIM {
+            // `[step][mode]` row-major is modes × steps column-major.
+            let q = DMatrixView::from_slice(block, nm, nb);
+            DMatrixViewMut::from_slice(out, np, nb).gemm(1.0, &self.psi, &q, 0.0);
+            return;
+        }
+        match nm {
+            1 => small::<1>(&self.rows, block, out, np),
+            2 => small::<2>(&self.rows, block, out, np),
+            3 => small::<3>(&self.rows, block, out, np),
+            4 => small::<4>(&self.rows, block, out, np),
+            5 => small::<5>(&self.rows, block, out, np),
+            _ => {
+                for (qn, yn) in block.chunks_exact(nm).zip(out.chunks_exact_mut(np)) {
+                    for (y, row) in yn.iter_mut().zip(self.rows.chunks_exact(nm)) {
+                        let mut sum = row[0] * qn[0];
+                        for (psi, q) in row[1..].iter().zip(&qn[1..]) {
+                            sum = psi * q + sum;
+                        }
+                        *y = sum;
+                    }
+                }
+            }
         }
     }
 
@@ -47,11 +96,9 @@ impl Projection {
         if np == 0 {
             return;
         }
-        let nb = block.len() / nm;
+        let nb = block.len() / nm.max(1);
         debug_assert!(nb <= scratch.ncols());
-        // `[step][mode]` row-major is modes × steps column-major.
-        let q = DMatrixView::from_slice(block, nm, nb);
-        scratch.columns_mut(0, nb).gemm(1.0, &self.psi, &q, 0.0);
+        self.project(block, &mut scratch.as_mut_slice()[..nb * np]);
         // A compare-and-select rather than f64::max (whose NaN rule blocks vectorisation); the
         // modal states are checked finite, so the projections are too.
         for col in scratch.as_slice()[..nb * np].chunks_exact(np) {
@@ -59,6 +106,20 @@ impl Projection {
                 let a = v.abs();
                 *m = if a > *m { a } else { *m };
             }
+        }
+    }
+}
+
+/// The small product of [`Projection::project`] for `M` modes known at compile time (the loop
+/// over the modes unrolled): y = Ψ_p0 q_0 + Ψ_p1 q_1 + … in that order.
+fn small<const M: usize>(rows: &[f64], block: &[f64], out: &mut [f64], np: usize) {
+    for (qn, yn) in block.chunks_exact(M).zip(out.chunks_exact_mut(np)) {
+        for (y, row) in yn.iter_mut().zip(rows.chunks_exact(M)) {
+            let mut sum = row[0] * qn[0];
+            for j in 1..M {
+                sum = row[j] * qn[j] + sum;
+            }
+            *y = sum;
         }
     }
 }

@@ -37,7 +37,9 @@ const MONOMIAL_WEIGHTS: [[f64; 4]; 4] = [
 #[derive(Debug, Clone)]
 pub struct LoadLine {
     pub(crate) x: Vec<f64>,
-    /// `[segment][power][mode]`: Σ_rails share·ψ_j on the segment as a cubic in
+    /// 1/h_i of each segment [1/m].
+    inv_h: Vec<f64>,
+    /// `[segment][mode][power]`: Σ_rails share·ψ_j on the segment as a cubic in
     /// u = (x − x_i)/h_i.
     pub(crate) cubics: Vec<f64>,
 }
@@ -47,17 +49,22 @@ impl LoadLine {
         let x = rails[0].0.positions().to_vec();
         let n_seg = x.len() - 1;
         let mut cubics = vec![0.0; n_seg * 4 * nm];
+        let mut power = vec![0.0; nm];
         for i in 0..n_seg {
             let h = x[i + 1] - x[i];
             for (m, w) in MONOMIAL_WEIGHTS.iter().enumerate() {
                 let w = [w[0], w[1] * h, w[2], w[3] * h];
-                let out = &mut cubics[(i * 4 + m) * nm..(i * 4 + m + 1) * nm];
+                power.fill(0.0);
                 for (rail, share) in rails {
-                    rail.accumulate_weighted(&w, i, *share, out);
+                    rail.accumulate_weighted(&w, i, *share, &mut power);
+                }
+                for (j, c) in power.iter().enumerate() {
+                    cubics[(i * nm + j) * 4 + m] = *c;
                 }
             }
         }
-        LoadLine { x, cubics }
+        let inv_h = x.windows(2).map(|s| 1.0 / (s[1] - s[0])).collect();
+        LoadLine { x, inv_h, cubics }
     }
 
     /// The lines of `track`: one when both rails have the same nodes, else one per rail.
@@ -87,19 +94,19 @@ impl LoadLine {
         self.x.partition_point(|&xi| xi <= x).clamp(1, n - 1) - 1
     }
 
+    /// The cubic of `segment`, `[mode][power]`.
+    pub(crate) fn cubic(&self, segment: usize, nm: usize) -> &[f64] {
+        &self.cubics[segment * 4 * nm..(segment + 1) * 4 * nm]
+    }
+
     /// out += scale · f(x) for x in `segment`, f the line's cubic there.
     #[inline]
     fn add(&self, segment: usize, x: f64, scale: f64, out: &mut [f64]) {
-        let nm = out.len();
-        let (xi, h) = (self.x[segment], self.x[segment + 1] - self.x[segment]);
-        let u = (x - xi) / h;
-        let (p1, p2, p3) = (scale * u, scale * u * u, scale * u * u * u);
-        let c = &self.cubics[segment * 4 * nm..(segment + 1) * 4 * nm];
-        let (c0, rest) = c.split_at(nm);
-        let (c1, rest) = rest.split_at(nm);
-        let (c2, c3) = rest.split_at(nm);
-        for j in 0..nm {
-            out[j] += scale * c0[j] + p1 * c1[j] + p2 * c2[j] + p3 * c3[j];
+        let u = (x - self.x[segment]) * self.inv_h[segment];
+        let p = [scale, scale * u, scale * u * u, scale * u * u * u];
+        let cubic = self.cubic(segment, out.len());
+        for (o, c) in out.iter_mut().zip(cubic.chunks_exact(4)) {
+            *o += p[0] * c[0] + p[1] * c[1] + p[2] * c[2] + p[3] * c[3];
         }
     }
 }

@@ -80,8 +80,7 @@ impl LoadTable {
                     // u = α + β t over the piece.
                     let alpha = (sa - axles[k] - line.x[i]) / h;
                     let beta = (sb - sa) / h;
-                    let cub = &line.cubics[i * 4 * nm..(i + 1) * 4 * nm];
-                    add_substituted(cub, alpha, beta, -loads[k], nm, out);
+                    add_substituted(line.cubic(i, nm), alpha, beta, -loads[k], nm, out);
                 }
             }
         }
@@ -184,12 +183,12 @@ impl ForceLaw for ForceSampler<'_> {
     }
 }
 
-/// out += scale · p(α + β t) for the `[power][mode]` cubic p, as a `[power][mode]` cubic in t.
+/// out += scale · p(α + β t) for the `[mode][power]` cubic p, as a `[power][mode]` cubic in t.
 fn add_substituted(p: &[f64], alpha: f64, beta: f64, scale: f64, nm: usize, out: &mut [f64]) {
     let (a2, a3) = (alpha * alpha, alpha * alpha * alpha);
     let (b2, b3) = (beta * beta, beta * beta * beta);
     for j in 0..nm {
-        let (p0, p1, p2, p3) = (p[j], p[nm + j], p[2 * nm + j], p[3 * nm + j]);
+        let (p0, p1, p2, p3) = (p[4 * j], p[4 * j + 1], p[4 * j + 2], p[4 * j + 3]);
         out[j] += scale * (p0 + p1 * alpha + p2 * a2 + p3 * a3);
         out[nm + j] += scale * beta * (p1 + 2.0 * p2 * alpha + 3.0 * p3 * a2);
         out[2 * nm + j] += scale * b2 * (p2 + 3.0 * p3 * alpha);
