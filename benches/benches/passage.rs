@@ -1,14 +1,17 @@
 //! One moving-load (TLM) passage: HSLM-A1 over the shared 25 m benchmark span.
 //!
-//! Measures tbi-core alone (no Python): forces + integration + recovery, per method and per
+//! Measures tbi-core alone (no Python): forces + integration + recording, per method and per
 //! number of output points. Steps × modes × axles are printed once so the numbers can be read
-//! as cost per step. Run: `cargo bench -p tbi-benches --bench passage`.
+//! as cost per step. The group `tlm_force_law` times the two force laws of the engine for one
+//! passage (3 modes): the step-by-step evaluation of a single passage against building and
+//! sampling the load table of a sweep. Run: `cargo bench -p tbi-benches --bench passage`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::f64::consts::PI;
 use tbi_core::integrate::Method;
 use tbi_core::modal::{ModalBridge, OutputPoints, RailLine};
-use tbi_core::passage::{simulate_moving_loads, PassageOptions, Track};
+use tbi_core::passage::{passage_steps, simulate_moving_loads, PassageOptions, Track};
+use tbi_core::tlm::{ForceLaw, LoadTable, StepForces, TrainOnTrack};
 use tbi_core::train::AxleTrain;
 
 const L: f64 = 25.0;
@@ -69,9 +72,32 @@ fn passage(c: &mut Criterion) {
     group.finish();
 }
 
+fn force_law(c: &mut Criterion) {
+    let (train, bridge, track) = (hslm_a1(), bench_bridge(3), Track::new(0, 0));
+    let (speed, dt) = (300.0 / 3.6, 1e-3);
+    let (n, _) = passage_steps(&train, 0.0, L, speed, &PassageOptions::default());
+    let mut out = vec![0.0; n * bridge.n_modes()];
+    let on_track = TrainOnTrack { train: train.clone(), track };
+    let mut group = c.benchmark_group("tlm_force_law_ss25_hslm_a1_300kmh_3modes");
+    group.bench_function("step_forces", |b| {
+        b.iter(|| StepForces::new(&bridge, &train, track, speed, 0.0, dt).fill(0, &mut out))
+    });
+    group.bench_function("load_table_build_and_sample", |b| {
+        b.iter(|| {
+            let table = LoadTable::new(&bridge, &on_track);
+            table.sampler(&train, speed, 0.0, dt).fill(0, &mut out)
+        })
+    });
+    let table = LoadTable::new(&bridge, &on_track);
+    group.bench_function("load_table_sample", |b| {
+        b.iter(|| table.sampler(&train, speed, 0.0, dt).fill(0, &mut out))
+    });
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30);
-    targets = passage
+    targets = passage, force_law
 }
 criterion_main!(benches);

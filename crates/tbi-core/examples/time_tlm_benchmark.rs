@@ -1,12 +1,15 @@
-//! Times the parts of one moving-load passage of the shared benchmark (HSLM-A1 at 300 km/h over
-//! the 25 m span, 3 modes, 1 point): `cargo run --release --example time_tlm_benchmark [exact|newmark]`.
+//! Times one moving-load passage of the shared benchmark (HSLM-A1 at 300 km/h over the 25 m
+//! span, 3 modes, 1 point), and the two force laws for it — the step-by-step evaluation against
+//! building and sampling a load table:
+//! `cargo run --release --example time_tlm_benchmark [exact|newmark] [repeats]`.
 //! Also a small binary for `valgrind --tool=callgrind`.
 use std::f64::consts::PI;
 use std::time::Instant;
 
 use tbi_core::integrate::Method;
 use tbi_core::modal::{ModalBridge, OutputPoints, RailLine};
-use tbi_core::passage::{simulate_moving_loads, PassageOptions, Track};
+use tbi_core::passage::{passage_steps, simulate_moving_loads, PassageOptions, Track};
+use tbi_core::tlm::{ForceLaw, LoadTable, StepForces, TrainOnTrack};
 use tbi_core::train::AxleTrain;
 
 fn bridge() -> ModalBridge {
@@ -58,10 +61,33 @@ fn main() {
         times.push(t0.elapsed().as_secs_f64());
         peak = r.acceleration.iter().fold(0.0, |m, v| m.max(v.abs()));
     }
+    report("simulate_moving_loads", &mut times);
+    println!("  max |a| {peak:.6} m/s²");
+
+    // The force laws alone, for the same run.
+    let (n, _) = passage_steps(&train, 0.0, 25.0, speed, &opts);
+    let mut out = vec![0.0; n * bridge.n_modes()];
+    let on_track = TrainOnTrack { train: train.clone(), track };
+    let (mut step, mut table) = (Vec::new(), Vec::new());
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        StepForces::new(&bridge, &train, track, speed, 0.0, opts.dt).fill(0, &mut out);
+        step.push(t0.elapsed().as_secs_f64());
+        let t0 = Instant::now();
+        let lt = LoadTable::new(&bridge, &on_track);
+        lt.sampler(&train, speed, 0.0, opts.dt).fill(0, &mut out);
+        table.push(t0.elapsed().as_secs_f64());
+    }
+    report(&format!("forces, step by step ({n} steps)"), &mut step);
+    report("forces, load table built and sampled", &mut table);
+}
+
+fn report(what: &str, times: &mut [f64]) {
     times.sort_by(f64::total_cmp);
     println!(
-        "simulate_moving_loads: median {:.3} ms, min {:.3} ms over {reps} (max |a| {peak:.6} m/s²)",
-        times[reps / 2] * 1e3,
-        times[0] * 1e3
+        "{what}: median {:.3} ms, min {:.3} ms over {}",
+        times[times.len() / 2] * 1e3,
+        times[0] * 1e3,
+        times.len()
     );
 }

@@ -1,5 +1,5 @@
 //! Block-by-block integration of the uncoupled modal equations q̈ + c q̇ + k q = f
-//! (c = 2ζω [1/s], k = ω² [1/s²], unit modal mass), from rest:
+//! (c = 2ζω (1/s), k = ω² (1/s²), unit modal mass), from rest:
 //! q₀ = q̇₀ = 0, q̈₀ = f₀; (q, q̇)ₙ₊₁ = A (q, q̇)ₙ + B (fₙ, fₙ₊₁) with the per-mode
 //! [`StepCoefficients`] of the method; q̈ₙ₊₁ = fₙ₊₁ − c q̇ₙ₊₁ − k qₙ₊₁ (equilibrium).
 //! The state lives between blocks, so a run never needs its whole force history at once.

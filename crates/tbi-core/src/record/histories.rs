@@ -9,7 +9,7 @@ use crate::modal::OutputPoints;
 pub struct ModalHistory {
     pub n_steps: usize,
     pub n_modes: usize,
-    /// ξ_j(t_n) [m·√kg] (mass-normalised modal displacement).
+    /// ξ_j(t_n) (m·√kg) (mass-normalised modal displacement).
     pub q: Vec<f64>,
     /// ξ̇_j(t_n).
     pub qd: Vec<f64>,
@@ -35,11 +35,11 @@ impl ModalHistory {
 #[derive(Debug, Clone)]
 pub struct Histories {
     pub n_steps: usize,
-    /// Vertical displacement [m] (+z up).
+    /// Vertical displacement (m) (+z up).
     pub displacement: Vec<f64>,
-    /// Vertical velocity [m/s].
+    /// Vertical velocity (m/s).
     pub velocity: Vec<f64>,
-    /// Vertical acceleration [m/s²].
+    /// Vertical acceleration (m/s²).
     pub acceleration: Vec<f64>,
     /// The modal coordinates, when asked for.
     pub modal: Option<ModalHistory>,

@@ -9,7 +9,7 @@
 //! w_p = Σ_j Ψ_pj ξ_j (Ψ the output shapes [`crate::modal::OutputPoints::shapes`]) and the
 //! same for ẇ_p and ẅ_p. The recorders:
 //!
-//! - [`HistoryRecorder`] → [`Histories`]: w [m], ẇ [m/s], ẅ [m/s²] at every step and point,
+//! - [`HistoryRecorder`] → [`Histories`]: w (m), ẇ (m/s), ẅ (m/s²) at every step and point,
 //!   optionally with the modal coordinates themselves ([`ModalHistory`]);
 //! - [`PeakRecorder`] → [`Peaks`]: max_t |w| and max_t |ẅ| per point, without storing the
 //!   point histories (O(block × points) memory);
@@ -35,7 +35,7 @@ pub struct ModalBlock<'a> {
     /// Index of the block's first step (t = first·dt).
     pub first: usize,
     pub n_modes: usize,
-    /// ξ_j(t_n), modal displacements (mass-normalised: [m·√kg]).
+    /// ξ_j(t_n), modal displacements (mass-normalised: (m·√kg)).
     pub q: &'a [f64],
     /// ξ̇_j(t_n).
     pub qd: &'a [f64],

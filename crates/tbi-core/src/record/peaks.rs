@@ -37,7 +37,7 @@ impl Projection {
 
     /// Y = Ψ Q: the `[step][point]` projection `out` of a `[step][mode]` block (any number
     /// of steps). The same products, summed in the same order (mode by mode), as nalgebra's
-    /// `gemm`: matrixmultiply above [`SMALL_DIM`] in every dimension, else per point
+    /// `gemm`: matrixmultiply above `SMALL_DIM` (5) in every dimension, else per point
     /// y = Ψ_p0 q_0 + Ψ_p1 q_1 + … as its column-by-column path.
     pub fn project(&self, block: &[f64], out: &mut [f64]) {
         let (np, nm) = (self.n_points(), self.n_modes());
@@ -127,9 +127,9 @@ fn small<const M: usize>(rows: &[f64], block: &[f64], out: &mut [f64], np: usize
 /// The peaks of a passage per output point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Peaks {
-    /// max_t |w(t)| [m].
+    /// max_t |w(t)| (m).
     pub displacement: Vec<f64>,
-    /// max_t |ẅ(t)| [m/s²] (after the low-pass, for [`super::LowpassPeakRecorder`]).
+    /// max_t |ẅ(t)| (m/s²) (after the low-pass, for [`super::LowpassPeakRecorder`]).
     pub acceleration: Vec<f64>,
 }
 

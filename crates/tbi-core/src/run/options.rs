@@ -9,14 +9,14 @@ use crate::modal::ModalBridge;
 /// free vibration after the last axle leaves, the first axle at the start of the rails at t = 0.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PassageOptions {
-    /// Time step [s].
+    /// Time step (s).
     pub dt: f64,
     pub method: Method,
-    /// Free vibration after the last axle has left the bridge [s].
+    /// Free vibration after the last axle has left the bridge (s).
     pub tail_s: f64,
     /// Keep the modal coordinates in the response.
     pub record_modal: bool,
-    /// Position of the first axle at t = 0 [m]; `None` = the start of the track.
+    /// Position of the first axle at t = 0 (m); `None` = the start of the track.
     pub x_start: Option<f64>,
 }
 

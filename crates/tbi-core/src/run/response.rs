@@ -9,15 +9,15 @@ pub struct Response {
     pub dt: f64,
     pub n_steps: usize,
     pub labels: Vec<String>,
-    /// Vertical displacement [m] (+z up; negative under the train's weight).
+    /// Vertical displacement (m) (+z up; negative under the train's weight).
     pub displacement: Vec<f64>,
-    /// Vertical velocity [m/s].
+    /// Vertical velocity (m/s).
     pub velocity: Vec<f64>,
-    /// Vertical acceleration [m/s²].
+    /// Vertical acceleration (m/s²).
     pub acceleration: Vec<f64>,
     /// Modal coordinates, when asked for.
     pub modal: Option<ModalHistory>,
-    /// Time the last axle leaves the track extent [s].
+    /// Time the last axle leaves the track extent (s).
     pub t_exit: f64,
     pub warnings: Vec<Warning>,
 }

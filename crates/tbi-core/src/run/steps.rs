@@ -22,7 +22,7 @@ pub fn passage_steps(
     (n, t_exit)
 }
 
-/// Checks a passage's inputs: the track, the speed [m/s], the options and the outputs.
+/// Checks a passage's inputs: the track, the speed (m/s), the options and the outputs.
 pub(crate) fn validate(
     bridge: &ModalBridge,
     track: Track,

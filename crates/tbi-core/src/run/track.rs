@@ -45,7 +45,7 @@ impl Track {
         Ok(())
     }
 
-    /// Start and end of the loaded length [m]: the span of both rails.
+    /// Start and end of the loaded length (m): the span of both rails.
     pub fn extent(&self, bridge: &ModalBridge) -> (f64, f64) {
         let (l, r) = (&bridge.rails()[self.left], &bridge.rails()[self.right]);
         (l.x_start().min(r.x_start()), l.x_end().max(r.x_end()))

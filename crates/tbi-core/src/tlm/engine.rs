@@ -60,7 +60,7 @@ pub fn step_passage<F: ForceLaw, R: Recorder>(
     recorder.finish().map(Some)
 }
 
-/// Simulates one passage of `train` at `speed` [m/s] with moving axle loads: the loads of
+/// Simulates one passage of `train` at `speed` (m/s) with moving axle loads: the loads of
 /// [`StepForces`], the response at `outputs` recorded in full ([`HistoryRecorder`]).
 pub fn simulate_moving_loads(
     bridge: &ModalBridge,

@@ -1,11 +1,11 @@
 //! The modal force of a train of moving axle loads, evaluated step by step.
 //!
-//! Axle k (load P_k [N], a_k [m] behind the first axle) stands at x_k = s − a_k when the first
+//! Axle k (load P_k (N), a_k (m) behind the first axle) stands at x_k = s − a_k when the first
 //! axle is at s = x₀ + v·t_n, and pushes each rail of the track down with its share of P_k:
 //! f_j(t_n) = −Σ_k P_k Σ_rails share · ψ_j(x_k), over the axles on the track, x_a ≤ x_k ≤ x_b
 //! (the closed extent of both rails), each rail counting only the axles on it.
 //!
-//! Each ψ_j is a cubic Hermite polynomial on every rail segment [x_i, x_{i+1}]; a
+//! Each ψ_j is a cubic Hermite polynomial on every rail segment x_i ≤ x ≤ x_{i+1}; a
 //! [`LoadLine`] stores those cubics once per track in monomial form, with the rail shares
 //! folded in (one line when both rails share their nodes, else one per rail), so an axle costs
 //! four multiply-adds per mode. Two force laws read the lines:
@@ -25,7 +25,7 @@ pub trait ForceLaw {
 }
 
 /// Monomial weights of the Hermite basis (v₀, h·v₀', v₁, h·v₁') for u⁰..u³, per unit h:
-/// ψ(u) = Σ_m u^m Σ_b W[m][b]·basis_b with the slope entries scaled by h.
+/// ψ(u) = Σ_m u^m Σ_b W_mb·basis_b with the slope entries scaled by h.
 const MONOMIAL_WEIGHTS: [[f64; 4]; 4] = [
     [1.0, 0.0, 0.0, 0.0],
     [0.0, 1.0, 0.0, 0.0],
@@ -37,7 +37,7 @@ const MONOMIAL_WEIGHTS: [[f64; 4]; 4] = [
 #[derive(Debug, Clone)]
 pub struct LoadLine {
     pub(crate) x: Vec<f64>,
-    /// 1/h_i of each segment [1/m].
+    /// 1/h_i of each segment (1/m).
     inv_h: Vec<f64>,
     /// `[segment][mode][power]`: Σ_rails share·ψ_j on the segment as a cubic in
     /// u = (x − x_i)/h_i.
@@ -82,7 +82,7 @@ impl LoadLine {
         }
     }
 
-    /// First and last node [m].
+    /// First and last node (m).
     pub(crate) fn ends(&self) -> (f64, f64) {
         (self.x[0], self.x[self.x.len() - 1])
     }
@@ -111,7 +111,7 @@ impl LoadLine {
     }
 }
 
-/// Adds the modal force of `train` with its first axle at `front` [m] to `row` (one step,
+/// Adds the modal force of `train` with its first axle at `front` (m) to `row` (one step,
 /// without cursors).
 pub(crate) fn add_axle_forces(
     lines: &[LoadLine],
@@ -157,8 +157,8 @@ pub struct StepForces<'a> {
 }
 
 impl<'a> StepForces<'a> {
-    /// The forces of `train` on `track` at `speed` [m/s], first axle at `x0` [m] at t = 0,
-    /// step `dt` [s].
+    /// The forces of `train` on `track` at `speed` (m/s), first axle at `x0` (m) at t = 0,
+    /// step `dt` (s).
     pub fn new(
         bridge: &ModalBridge,
         train: &'a AxleTrain,

@@ -149,7 +149,7 @@ impl RunKernel for MovingLoadSweep<'_> {
 }
 
 /// Peak quasi-static deflection |Ψ K⁻¹ f(x)| per output point over all positions of a train,
-/// stepped by `dx` [m] from `x_start` (default: the start of the track) until the last axle
+/// stepped by `dx` (m) from `x_start` (default: the start of the track) until the last axle
 /// leaves: q_j = f_j/ω_j², the static response in the same modal basis as the dynamic one,
 /// so that the dynamic amplification max|w_dyn| / max|w_stat| compares like with like.
 pub fn quasi_static_peaks(

@@ -2,7 +2,7 @@
 //!
 //! With the first axle at s, axle k is at s − a_k and the modal force is
 //! f_j(s) = −Σ_k P_k Σ_rails share · ψ_j(s − a_k). Each ψ_j is a cubic Hermite polynomial on
-//! every rail segment [x_i, x_{i+1}], so f_j is a cubic in s between consecutive breakpoints
+//! every rail segment x_i ≤ x ≤ x_{i+1}, so f_j is a cubic in s between consecutive breakpoints
 //! s = x_i + a_k. The table stores those cubics once per train and track; a run at any speed
 //! then costs one cubic per mode and step (Horner) instead of one Hermite evaluation per mode,
 //! axle on the bridge and rail — the bulk of a moving-load run before this table.
@@ -115,7 +115,7 @@ impl LoadTable {
     }
 
     /// A sampler of the forces of one run of `train` (the train the table was built for) at
-    /// `speed` [m/s], first axle at `x0` [m] at t = 0, step `dt` [s].
+    /// `speed` (m/s), first axle at `x0` (m) at t = 0, step `dt` (s).
     pub fn sampler<'a>(
         &'a self,
         train: &'a AxleTrain,

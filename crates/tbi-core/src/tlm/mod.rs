@@ -1,12 +1,12 @@
 //! Moving loads (the TLM model): a train of constant axle loads crossing a modal bridge.
 //!
-//! Axle k (load P_k [N], a_k [m] behind the first axle) is at x_k(t) = x₀ + v t − a_k and
+//! Axle k (load P_k (N), a_k (m) behind the first axle) is at x_k(t) = x₀ + v t − a_k and
 //! pushes each rail of the track down with its share of P_k. The bridge's modes are
 //! uncoupled (unit modal mass):
 //!
-//! q̈_j + 2ζ_j ω_j q̇_j + ω_j² q_j = f_j(t),  f_j(t) = −Σ_k P_k [s ψ_j^left(x_k) + (1 − s) ψ_j^right(x_k)],
+//! q̈_j + 2ζ_j ω_j q̇_j + ω_j² q_j = f_j(t),  f_j(t) = −Σ_k P_k (s ψ_j^left(x_k) + (1 − s) ψ_j^right(x_k)),
 //!
-//! s the left-rail share, ω_j [rad/s], ψ_j the mass-normalised shapes along the rails.
+//! s the left-rail share, ω_j (rad/s), ψ_j the mass-normalised shapes along the rails.
 //!
 //! **One engine.** [`step_passage`] steps every passage, generic over the force law
 //! ([`ForceLaw`]) and over what it records ([`crate::record::Recorder`]):
@@ -27,9 +27,9 @@
 //!    one-step map (q, q̇)ₙ₊₁ = A (q, q̇)ₙ + B (fₙ, fₙ₊₁) of the method (Newmark-β or the exact
 //!    recurrence for loads linear between steps).
 //! 3. Per block of [`crate::record::BLOCK_STEPS`] steps: the force law fills f `[step][mode]`
-//!    [N/√kg]; the [`ModalStepper`](crate::integrate::ModalStepper) advances q [m·√kg], q̇,
+//!    (N/√kg); the [`ModalStepper`](crate::integrate::ModalStepper) advances q (m·√kg), q̇,
 //!    q̈ = f − 2ζω q̇ − ω² q; the recorder takes the block.
-//! 4. The recorder's output: the histories w = Ψ q [m], ẇ [m/s], ẅ [m/s²] at the output points
+//! 4. The recorder's output: the histories w = Ψ q (m), ẇ (m/s), ẅ (m/s²) at the output points
 //!    (a [`crate::run::Response`]), or their peaks (a [`crate::sweep::RunRecord`]).
 
 pub mod engine;
