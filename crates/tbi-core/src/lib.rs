@@ -12,7 +12,12 @@
 //! - [`irregularity`]: track irregularity spectra and seeded random rail profiles.
 //! - [`integrate`]: time integration of the uncoupled modal equations (Newmark-β and the exact
 //!   recurrence for piecewise-linear loads).
-//! - [`passage`]: one train passage over the bridge at one speed, with moving loads (TLM).
+//! - [`record`]: what a passage keeps of the bridge's modal state — full histories at the
+//!   output points, their peaks, or the peaks after the EN 1990 low-pass — for every engine.
+//! - [`run`]: what every passage shares — the track (rail pair), options, time steps, input
+//!   checks and the response at the output points.
+//! - [`tlm`]: the moving-load engine (one passage and the sweep kernel); [`passage`] keeps its
+//!   names at their old paths.
 //! - [`coupling`]: one passage of a multibody train coupled to the bridge (VBI, seed 002 Eq. 8).
 //! - [`limits`]: the speed, step and memory limits of one run, checked before the first step.
 //! - [`rules`]: code rules for the mode cut-off and the time step, and the warnings they raise.
@@ -27,8 +32,11 @@ pub mod irregularity;
 pub mod limits;
 pub mod modal;
 pub mod passage;
+pub mod record;
 pub mod rules;
+pub mod run;
 pub mod sweep;
+pub mod tlm;
 pub mod train;
 pub mod vehicle;
 
