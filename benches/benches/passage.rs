@@ -107,7 +107,10 @@ fn force_law(c: &mut Criterion) {
     let (speed, dt) = (300.0 / 3.6, 1e-3);
     let (n, _) = passage_steps(&train, 0.0, L, speed, &PassageOptions::default());
     let mut out = vec![0.0; n * bridge.n_modes()];
-    let on_track = TrainOnTrack { train: train.clone(), track };
+    let on_track = TrainOnTrack {
+        train: train.clone(),
+        track,
+    };
     let mut group = c.benchmark_group("tlm_force_law_ss25_hslm_a1_300kmh_3modes");
     group.bench_function("step_forces", |b| {
         b.iter(|| StepForces::new(&bridge, &train, track, speed, 0.0, dt).fill(0, &mut out))

@@ -21,7 +21,12 @@ fn main() -> tbi_core::Result<()> {
     let (n, _) = tbi_core::passage::passage_steps(&train, x0, x1, speed, &opts);
     let t0 = Instant::now();
     let f = tbi_core::passage::moving_load_forces(&bridge, &train, track, speed, x0, opts.dt, n);
-    println!("forces {:.2} ms ({} steps, {} modes)", t0.elapsed().as_secs_f64() * 1e3, f.len() / bridge.n_modes(), bridge.n_modes());
+    println!(
+        "forces {:.2} ms ({} steps, {} modes)",
+        t0.elapsed().as_secs_f64() * 1e3,
+        f.len() / bridge.n_modes(),
+        bridge.n_modes()
+    );
     for _ in 0..3 {
         let t0 = Instant::now();
         let r = simulate_moving_loads(&bridge, &train, track, 300.0 / 3.6, &outputs, &opts)?;

@@ -47,10 +47,16 @@ fn main() {
         Some("newmark") => Method::AVERAGE_ACCELERATION,
         _ => Method::PiecewiseLinearExact,
     };
-    let reps: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(2000);
+    let reps: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2000);
     let (bridge, train) = (bridge(), hslm_a1());
     let outputs = OutputPoints::along_rail(&bridge.rails()[0], &[12.5]).unwrap();
-    let opts = PassageOptions { method, ..PassageOptions::default() };
+    let opts = PassageOptions {
+        method,
+        ..PassageOptions::default()
+    };
     let track = Track::new(0, 0);
     let speed = 300.0 / 3.6;
     let mut times = Vec::with_capacity(reps);
@@ -67,7 +73,10 @@ fn main() {
     // The force laws alone, for the same run.
     let (n, _) = passage_steps(&train, 0.0, 25.0, speed, &opts);
     let mut out = vec![0.0; n * bridge.n_modes()];
-    let on_track = TrainOnTrack { train: train.clone(), track };
+    let on_track = TrainOnTrack {
+        train: train.clone(),
+        track,
+    };
     let (mut step, mut table) = (Vec::new(), Vec::new());
     for _ in 0..reps {
         let t0 = Instant::now();

@@ -3,6 +3,6 @@
 //! The shared vocabulary of a passage lives in [`crate::run`], the moving-load engine in
 //! [`crate::tlm`].
 
-pub(crate) use crate::run::{recover, validate};
 pub use crate::run::{passage_steps, PassageOptions, Response, Track};
+pub(crate) use crate::run::{recover, validate};
 pub use crate::tlm::{moving_load_forces, simulate_moving_loads};

@@ -50,7 +50,7 @@ pub struct CoupledFrequencyBound {
 
 impl CoupledFrequencyBound {
     /// The bound for `train` on the rails of `track` of `bridge`, contact points
-    /// ±`half_gauge` [m] apart from the track centre.
+    /// ±`half_gauge` \[m\] apart from the track centre.
     ///
     /// # Errors
     /// `InvalidParameter` if the train's full stiffness matrix is not positive

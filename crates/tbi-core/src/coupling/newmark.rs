@@ -21,7 +21,7 @@ fn check_h(h: f64) -> Result<()> {
 pub struct NewmarkConstants {
     pub gamma: f64,
     pub beta: f64,
-    /// Time step h [s].
+    /// Time step h \[s\].
     pub h: f64,
     /// 1/(βh²).
     pub a0: f64,
@@ -38,7 +38,7 @@ pub struct NewmarkConstants {
 }
 
 impl NewmarkConstants {
-    /// Constants for step `h` [s]; (γ, β) must be unconditionally stable (β = 1/4 …).
+    /// Constants for step `h` \[s\]; (γ, β) must be unconditionally stable (β = 1/4 …).
     ///
     /// # Errors
     /// `InvalidParameter` unless h > 0 is finite, γ ≥ 1/2 and β ≥ (γ + 1/2)²/4; a
@@ -56,7 +56,7 @@ impl NewmarkConstants {
         Ok(Self::build(h, gamma, beta))
     }
 
-    /// Constants for step `h` [s] of a system whose circular frequencies are at most
+    /// Constants for step `h` \[s\] of a system whose circular frequencies are at most
     /// `omega_max` [rad/s] (`what` names that bound in the error): any γ ≥ 1/2, β > 0, a
     /// conditionally stable pair (e.g. β = 1/12) only for a step within the stability limit
     /// ([`crate::integrate::stability::check_step`]).

@@ -16,7 +16,7 @@ use crate::modal::{ModalBridge, OutputPoints};
 use crate::passage::{passage_steps, recover, PassageOptions, Response, Track};
 use crate::rules::{check_run, recommended_dt, Warning};
 
-/// Half the distance between the wheel–rail contact points of standard gauge, b₁ [m]
+/// Half the distance between the wheel–rail contact points of standard gauge, b₁ \[m\]
 /// (DESIGN.md; seed 002 Table 4).
 pub const STANDARD_HALF_GAUGE: f64 = 0.7175;
 
@@ -26,20 +26,20 @@ pub const STANDARD_HALF_GAUGE: f64 = 0.7175;
 /// wheel forces always are).
 #[derive(Debug, Clone, PartialEq)]
 pub struct VbiOptions {
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// Newmark γ ≥ 1/2 and β > 0: β ≥ (γ + 1/2)²/4 is unconditionally stable; a smaller β
     /// (Fox–Goodwin 1/12: fourth-order phase) needs a step within the stability limit of
     /// the coupled system (crate::coupling::frequency_bound), checked by [`simulate_vbi`].
     pub gamma: f64,
     pub beta: f64,
-    /// Free vibration after the last axle has left the bridge [s].
+    /// Free vibration after the last axle has left the bridge \[s\].
     pub tail_s: f64,
-    /// Position of the first axle at t = 0 [m]; `None` = the start of the track. A value
+    /// Position of the first axle at t = 0 \[m\]; `None` = the start of the track. A value
     /// before the bridge gives an approach on rigid track (seed 002 models 15 m of track on
     /// either side), where the vehicle settles on the irregularity before the bridge.
     pub x_start: Option<f64>,
-    /// Half the distance between the contact points of the two rails, l_v/2 [m].
+    /// Half the distance between the contact points of the two rails, l_v/2 \[m\].
     pub half_gauge: f64,
     /// Keep the modal coordinates ξ, ξ̇, ξ̈ in the response.
     pub record_modal: bool,
@@ -89,10 +89,10 @@ pub struct VbiResponse {
     pub car_body_acceleration: Vec<f64>,
     /// Labels of the wheelsets, front to rear.
     pub wheelset_labels: Vec<String>,
-    /// Wheel–rail contact forces [N], `[step][wheelset][side]`, side 0 = right rail (r₁,
+    /// Wheel–rail contact forces \[N\], `[step][wheelset][side]`, side 0 = right rail (r₁,
     /// y = −l_v/2), side 1 = left rail (r₂); positive = the rail pushes the wheel up.
     pub wheel_forces: Vec<f64>,
-    /// Static wheel loads P̄ on rigid, level rails [N], `[wheelset][side]` as above.
+    /// Static wheel loads P̄ on rigid, level rails \[N\], `[wheelset][side]` as above.
     pub static_wheel_loads: Vec<f64>,
     /// Seed of the irregularity profile, for spectral profiles.
     pub irregularity_seed: Option<u64>,

@@ -64,13 +64,13 @@ pub struct RunGeometry<'a> {
     /// Rail line of the right rail (r₁, y = −b₁) and of the left rail (r₂, y = +b₁).
     pub right: &'a RailLine,
     pub left: &'a RailLine,
-    /// Start and end of the bridge rails [m] (union of both lines).
+    /// Start and end of the bridge rails \[m\] (union of both lines).
     pub extent: (f64, f64),
-    /// Position of the train's front reference point at t = 0 [m].
+    /// Position of the train's front reference point at t = 0 \[m\].
     pub front_at_start: f64,
     /// Speed [m/s].
     pub speed: f64,
-    /// Half the distance between the wheel–rail contact points, l_v/2 [m].
+    /// Half the distance between the wheel–rail contact points, l_v/2 \[m\].
     pub half_gauge: f64,
 }
 
@@ -402,8 +402,8 @@ impl<'a> VbiStepper<'a, f64> {
                 for j in 0..n_m {
                     rhs_b[j] += pb * col_r[j];
                 }
-                for s in 0..p {
-                    let mw = ops.vehicle.wheelset.entry(d, 2 * n_w + dofs[s]);
+                for (s, &dof_s) in dofs[..p].iter().enumerate() {
+                    let mw = ops.vehicle.wheelset.entry(d, 2 * n_w + dof_s);
                     if mw != 0.0 {
                         let col_s = &self.phi[s * n_m..(s + 1) * n_m];
                         for i in 0..n_m {
@@ -449,7 +449,7 @@ impl<'a> VbiStepper<'a, f64> {
         first..last
     }
 
-    /// Position of the train's front at step `n` [m].
+    /// Position of the train's front at step `n` \[m\].
     #[inline]
     pub fn front_position(&self, n: usize) -> f64 {
         self.runs[0].geo.front_at_start + self.runs[0].geo.speed * (n as f64 * self.ops.newmark.h)
@@ -1119,7 +1119,7 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
 
     /// Wheel–rail contact forces at the current step, from the wheelset equations (second row
     /// of seed 002 Eq. 5): F = M_w ẍ_w + C_w ẋ_w + K_w x_w + C_vwᵀ ẋ_v + K_vwᵀ x_v − P_w.
-    /// Writes `(right, left)` wheel forces [N] (positive = the rail pushes the wheel up) per
+    /// Writes `(right, left)` wheel forces \[N\] (positive = the rail pushes the wheel up) per
     /// wheelset into `out[2k]`, `out[2k + 1]`.
     pub fn wheel_forces(&mut self, out: &mut [V]) {
         #[cfg(target_arch = "x86_64")]

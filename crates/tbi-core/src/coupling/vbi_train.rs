@@ -336,7 +336,7 @@ impl VbiTrain {
         self.map.n_wheelsets()
     }
 
-    /// Highest natural frequency on rigid track (wheelsets held) [Hz], for the time-step rule.
+    /// Highest natural frequency on rigid track (wheelsets held) \[Hz\], for the time-step rule.
     pub fn max_frequency_hz(&self) -> f64 {
         self.max_frequency_hz
     }

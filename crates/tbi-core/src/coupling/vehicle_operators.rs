@@ -234,7 +234,7 @@ impl VehicleOperators {
         &self.coords
     }
 
-    /// How many E_aa⁻¹ [`VehicleOperators::e_inverse_shared`] keeps (then it starts over).
+    /// How many E_aa⁻¹ `VehicleOperators::e_inverse_shared` keeps (then it starts over).
     pub const E_INVERSE_CACHE: usize = 1024;
 
     /// `(E_aa)⁻¹` for the listed x_w DOFs (a principal submatrix of an SPD matrix), computed

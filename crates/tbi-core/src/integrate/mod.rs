@@ -41,7 +41,7 @@ impl Default for Method {
 }
 
 /// One step of a linear single-degree-of-freedom recurrence:
-/// q' = a[0][0] q + a[0][1] v + b[0][0] f_n + b[0][1] f_{n+1}, same for v' with row 1.
+/// q' = a\[0\]\[0\] q + a\[0\]\[1\] v + b\[0\]\[0\] f_n + b\[0\]\[1\] f_{n+1}, same for v' with row 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepCoefficients {
     pub a: [[f64; 2]; 2],
@@ -62,7 +62,7 @@ impl StepCoefficients {
     }
 
     /// Coefficients of `method` for a mode with circular frequency `omega` [rad/s],
-    /// damping ratio `zeta` and step `dt` [s].
+    /// damping ratio `zeta` and step `dt` \[s\].
     pub fn for_mode(method: Method, omega: f64, zeta: f64, dt: f64) -> Self {
         match method {
             Method::Newmark { gamma, beta } => newmark::coefficients(omega, zeta, dt, gamma, beta),

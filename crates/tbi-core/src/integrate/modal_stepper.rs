@@ -4,8 +4,8 @@
 //! [`StepCoefficients`] of the method; q̈ₙ₊₁ = fₙ₊₁ − c q̇ₙ₊₁ − k qₙ₊₁ (equilibrium).
 //! The state lives between blocks, so a run never needs its whole force history at once.
 
-use crate::error::{Error, Result};
 use super::{Method, StepCoefficients};
+use crate::error::{Error, Result};
 use crate::modal::ModalBridge;
 
 /// One mode's step: the [`StepCoefficients`] with c = 2ζω and k = ω².

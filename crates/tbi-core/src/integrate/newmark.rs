@@ -6,6 +6,8 @@ use super::StepCoefficients;
 ///
 /// The acceleration at step n is taken from equilibrium, a_n = f_n − c v − k q, which is what
 /// Newmark maintains at every step when started from equilibrium.
+// The reference formula in scalars: the state, the two loads, the mode and the method constants.
+#[allow(clippy::too_many_arguments)]
 pub fn step(
     q: f64,
     v: f64,
@@ -24,7 +26,7 @@ pub fn step(
     (q_pred + beta * dt * dt * a1, v_pred + gamma * dt * a1)
 }
 
-/// Step coefficients of Newmark-β for a mode (ω [rad/s], ζ, dt [s]).
+/// Step coefficients of Newmark-β for a mode (ω \[rad/s\], ζ, dt \[s\]).
 pub fn coefficients(omega: f64, zeta: f64, dt: f64, gamma: f64, beta: f64) -> StepCoefficients {
     let (c, k) = (2.0 * zeta * omega, omega * omega);
     StepCoefficients::from_linear_step(|q, v, f0, f1| step(q, v, f0, f1, c, k, dt, gamma, beta))

@@ -68,7 +68,7 @@ impl NewmarkStability {
     }
 }
 
-/// Refuses a step `h` [s] that (γ, β) cannot integrate stably for a system whose circular
+/// Refuses a step `h` \[s\] that (γ, β) cannot integrate stably for a system whose circular
 /// frequencies are bounded by `omega_max` [rad/s]; `what` says where the bound comes from
 /// (it is quoted in the error, e.g. "the highest bridge mode (52.6 Hz)").
 ///

@@ -38,7 +38,7 @@ pub const MAX_SHAPE_VALUES: usize = 1 << 30;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Node {
     pub id: i64,
-    /// Coordinates [m].
+    /// Coordinates \[m\].
     pub x: f64,
     pub y: f64,
     pub z: f64,
@@ -48,7 +48,7 @@ pub struct Node {
 #[derive(Debug, Clone)]
 pub struct ModeFile {
     pub nodes: Vec<Node>,
-    /// Natural frequencies [Hz], positive, in file order.
+    /// Natural frequencies \[Hz\], positive, in file order.
     pub frequencies_hz: Vec<f64>,
     /// Modal damping ratio per mode, where the file gives one.
     pub damping: Vec<Option<f64>>,

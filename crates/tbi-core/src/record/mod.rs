@@ -277,9 +277,9 @@ mod tests {
             let mut acc = full.acceleration.clone();
             filter.filtfilt_rows(&mut acc, np).unwrap();
             let want = max_abs(&acc, np);
-            for p in 0..np {
-                let d = (got.acceleration[p] - want[p]).abs();
-                assert!(d <= 1e-13 * want[p], "{np} x {nm}, point {p}: {d:e}");
+            for (p, (g, w)) in got.acceleration.iter().zip(&want).enumerate() {
+                let d = (g - w).abs();
+                assert!(d <= 1e-13 * w, "{np} x {nm}, point {p}: {d:e}");
             }
             assert_eq!(got.displacement, max_abs(&full.displacement, np));
             // The filter did something: the raw peaks differ.

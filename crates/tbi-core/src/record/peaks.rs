@@ -67,7 +67,7 @@ impl Projection {
                     for (y, row) in yn.iter_mut().zip(self.rows.chunks_exact(nm)) {
                         let mut sum = row[0] * qn[0];
                         for (psi, q) in row[1..].iter().zip(&qn[1..]) {
-                            sum = psi * q + sum;
+                            sum += psi * q;
                         }
                         *y = sum;
                     }
@@ -117,7 +117,7 @@ fn small<const M: usize>(rows: &[f64], block: &[f64], out: &mut [f64], np: usize
         for (y, row) in yn.iter_mut().zip(rows.chunks_exact(M)) {
             let mut sum = row[0] * qn[0];
             for j in 1..M {
-                sum = row[j] * qn[j] + sum;
+                sum += row[j] * qn[j];
             }
             *y = sum;
         }

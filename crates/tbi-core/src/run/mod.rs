@@ -9,7 +9,7 @@ pub mod track;
 
 pub use options::PassageOptions;
 pub use response::Response;
-pub(crate) use steps::validate;
-pub(crate) use steps::recover;
 pub use steps::passage_steps;
+pub(crate) use steps::recover;
+pub(crate) use steps::validate;
 pub use track::Track;

@@ -22,8 +22,8 @@ pub mod vbi;
 
 pub use crate::record::{lowpass, peaks};
 pub use crate::tlm::load_table;
+pub use crate::tlm::{quasi_static_peaks, MovingLoadSweep, TrainOnTrack};
 pub use batch::{run_batch, RunOutcome};
 pub use lowpass::SosFilter;
-pub use crate::tlm::{quasi_static_peaks, MovingLoadSweep, TrainOnTrack};
 pub use run::{RunFailure, RunKernel, RunRecord, RunSpec, VehiclePeaks};
 pub use vbi::VbiSweep;

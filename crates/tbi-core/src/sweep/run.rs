@@ -20,11 +20,11 @@ pub struct RunSpec {
 pub struct RunRecord {
     /// max_t |a(t)| at each output point [m/s²] (after the low-pass, when one is set).
     pub max_acceleration: Vec<f64>,
-    /// max_t |w(t)| at each output point [m].
+    /// max_t |w(t)| at each output point \[m\].
     pub max_displacement: Vec<f64>,
     /// Time steps integrated.
     pub n_steps: usize,
-    /// Time the last axle leaves the track [s].
+    /// Time the last axle leaves the track \[s\].
     pub t_exit: f64,
     /// Peaks of the vehicles, for models that have them (VBI); None for moving loads.
     pub vehicle: Option<VehiclePeaks>,

@@ -259,13 +259,7 @@ mod tests {
 
     /// The forces of every axle on the track through the rails' own Hermite interpolation
     /// ([`RailLine::accumulate`]), step by step: an independent evaluation of the force law.
-    fn by_rail(
-        bridge: &ModalBridge,
-        train: &AxleTrain,
-        track: Track,
-        front: f64,
-        row: &mut [f64],
-    ) {
+    fn by_rail(bridge: &ModalBridge, train: &AxleTrain, track: Track, front: f64, row: &mut [f64]) {
         let (left, right) = (&bridge.rails()[track.left], &bridge.rails()[track.right]);
         let (xa, xb) = track.extent(bridge);
         for (&a, &p) in train.positions().iter().zip(train.loads()) {

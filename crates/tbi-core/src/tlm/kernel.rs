@@ -5,6 +5,10 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 
+use super::engine::step_passage;
+use super::forces::moving_load_forces;
+use super::load_table::LoadTable;
+use super::TrainOnTrack;
 use crate::error::{Error, Result};
 use crate::integrate::ModalStepCoefficients;
 use crate::modal::{ModalBridge, OutputPoints};
@@ -13,10 +17,6 @@ use crate::rules::{check_run, Warning};
 use crate::run::steps::check_outputs;
 use crate::run::{passage_steps, PassageOptions};
 use crate::sweep::run::{check_run_spec, RunKernel, RunRecord, RunSpec};
-use super::engine::step_passage;
-use super::forces::moving_load_forces;
-use super::load_table::LoadTable;
-use super::TrainOnTrack;
 
 /// Moving-load runs of a fleet over one bridge, reduced to peaks at the output points.
 pub struct MovingLoadSweep<'a> {
