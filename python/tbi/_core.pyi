@@ -11,7 +11,7 @@ import numpy.typing as npt
 __all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "simulate_moving_loads_py",
            "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi", "quasi_static_peaks_py",
            "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain", "simulate_vbi_py",
-           "simulate_vbi"]
+           "simulate_vbi", "_panic_inside_guard"]
 
 __version__: str
 
