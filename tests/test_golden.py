@@ -5,9 +5,9 @@ and `tbi run` on a TLM and a VBI scenario.
 
 Each case is reduced to per-point peaks and RMS and the full history at one point. A value
 matches when it equals the committed one to 1e-12 relative to the largest magnitude of its
-series (the round-off of a reordered sum). Runs of a VBI *sweep* may move to the lane engine,
-whose sums were ordered differently before issue 15: deck peaks by <= 1e-9 and vehicle peaks by
-<= 2e-6 relative (measured bounds of the Rust test `records_equal_peaks_of_simulate_vbi`).
+series (the round-off of a reordered sum). `tbi run` with VBI trains was a serial loop of single
+passages when these were committed and now runs in the sweep's lane kernel; its lanes do the
+single passage's operations, so it is held to the same 1e-12.
 
 Bless (only for an intended, explained change): ``TBI_BLESS_GOLDEN=1 pytest tests/test_golden.py``.
 """
@@ -188,5 +188,4 @@ def test_tbi_run_vbi(tmp_path):
     ''')
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "-q"]) == 0
-    _check("tbi_run_vbi", _summary_numbers(out),
-           tol=lambda name: 2e-6 if name.startswith("vehicle") else 1e-9)
+    _check("tbi_run_vbi", _summary_numbers(out))

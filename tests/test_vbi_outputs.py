@@ -136,9 +136,9 @@ def test_daf_from_a_crawl_run_equals_the_pure_function(beam, run):
 def test_tbi_run_writes_and_prints_the_vehicle_indices(tmp_path, capsys):
     """`tbi run` on a VBI scenario: summary.json, the CSV table and the printed lines hold
     the indices of a direct tbi.simulate of the same passage. `tbi run` steps its VBI runs in
-    the sweep's lane kernel, which orders the same sums differently from a single passage:
-    deck quantities agree to 1e-9 relative and vehicle quantities to 2e-6 (the bounds of
-    tbi-core's sweep::vbi test records_equal_peaks_of_simulate_vbi and tests/test_sweep_vbi.py)."""
+    the sweep's lane kernel, whose lanes do the single passage's operations (tbi-core's
+    sweep::vbi test records_equal_peaks_of_simulate_vbi: equal bit for bit); 1e-12 leaves room
+    only for the Python-side reductions."""
     modes = REPO / "examples" / "ss25" / "ss25.modes"
     path = tmp_path / "scenario.toml"
     path.write_text(textwrap.dedent(f'''
@@ -174,7 +174,7 @@ def test_tbi_run_writes_and_prints_the_vehicle_indices(tmp_path, capsys):
     daf = r.dynamic_amplification(tbi.quasi_static_peaks(bridge, train, outputs=["midspan"])).daf[0]
     summary = json.loads((out / "summary.json").read_text())
     veh = summary["vehicle"]["HSLM-A2"]
-    deck, vehicle = 1e-9, 2e-6
+    deck = vehicle = 1e-12
     assert veh["max_abs_car_body_acceleration_m_s2"] == [pytest.approx(c.max_abs_acceleration.max(), rel=vehicle)]
     assert veh["comfort_level"] == [c.worst_level]
     assert veh["max_sperling_wz"] == [pytest.approx(wz.max(), rel=vehicle)]
