@@ -11,7 +11,8 @@ import numpy.typing as npt
 __all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "simulate_moving_loads_py",
            "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi", "quasi_static_peaks_py",
            "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain", "simulate_vbi_py",
-           "simulate_vbi", "_panic_inside_guard"]
+           "simulate_vbi", "_panic_inside_guard",
+           "STANDARD_HALF_GAUGE_M", "DEFAULT_DAMPING_RATIO", "en1990_cutoff_hz"]
 
 __version__: str
 
@@ -177,3 +178,11 @@ def sos_filtfilt(sos: npt.NDArray[np.float64], x: npt.NDArray[np.float64]) -> np
 
 def _panic_inside_guard(detached: bool) -> None:
     """Test hook: panics inside the binding's panic guard; raises tbi.errors.SimulationError."""
+
+#: Half the distance between the contact points of standard-gauge rails, l_v/2 [m].
+STANDARD_HALF_GAUGE_M: float
+#: Modal damping ratio used when none is given [-] (the low end of EN 1991-2 Table 6.6).
+DEFAULT_DAMPING_RATIO: float
+
+def en1990_cutoff_hz(frequencies_hz: list[float]) -> float:
+    """max(30 Hz, 1.5 f1, f3) of the frequencies [Hz], in any order (EN 1990 A2.4.4.2.1)."""

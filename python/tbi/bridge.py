@@ -17,7 +17,7 @@ log = logging.getLogger(__name__)
 
 #: Damping ratio used when neither the mode file nor the caller gives one [-]: the lower
 #: bound of EN 1991-2 Table 6.6 for prestressed concrete spans ≥ 20 m.
-DEFAULT_DAMPING = 0.01
+DEFAULT_DAMPING = _core.DEFAULT_DAMPING_RATIO
 
 #: An output request: a node-set name, an x [m] on the track axis, or (rail name, x [m]).
 OutputSpec = Union[str, float, tuple[str, float]]

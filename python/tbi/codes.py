@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _core
+
 #: Deck-acceleration limits of EN 1990 A2.4.4.2.1 [m/s²].
 ACCELERATION_LIMIT_BALLASTED = 3.5
 ACCELERATION_LIMIT_SLAB_TRACK = 5.0
@@ -23,11 +25,10 @@ def acceleration_limit(track: str) -> float:
 def mode_cutoff_hz(frequencies_hz) -> float:
     """Highest frequency to consider for deck acceleration [Hz]: max(30 Hz, 1.5 f₁, f₃)
     (EN 1990 A2.4.4.2.1(5), EN 1991-2 6.4.6)."""
-    f = np.sort(np.asarray(frequencies_hz, dtype=float))
+    f = np.asarray(frequencies_hz, dtype=float).ravel()
     if f.size == 0:
         raise ValueError("frequencies_hz: empty")
-    f3 = f[2] if f.size >= 3 else 0.0
-    return float(max(30.0, 1.5 * f[0], f3))
+    return _core.en1990_cutoff_hz(f.tolist())
 
 
 def en1991_damping(span_m: float, deck: str = "prestressed_concrete") -> float:

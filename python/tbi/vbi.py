@@ -28,7 +28,7 @@ from .vehicle_response import VehicleResponse
 log = logging.getLogger(__name__)
 
 #: Half the distance between the contact points of standard gauge, b₁ [m] (DESIGN.md).
-STANDARD_HALF_GAUGE_M = 0.7175
+STANDARD_HALF_GAUGE_M = _core.STANDARD_HALF_GAUGE_M
 
 
 def track_half_gauge(bridge: Bridge, track: Track) -> float:

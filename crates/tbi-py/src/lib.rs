@@ -1,6 +1,7 @@
 //! Python bindings of tbi-core: array conversion, error mapping and GIL release only.
 //! No physics lives here; the public Python API is the `tbi` package around this module.
 
+mod constants;
 mod errors;
 mod irregularity;
 mod modal;
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     irregularity::register(m)?;
     vbi::register(m)?;
     errors::register(m)?;
+    constants::register(m)?;
     Ok(())
 }

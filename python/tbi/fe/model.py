@@ -18,13 +18,14 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence
 
 from ..errors import InputError
+from .. import _core
 from . import assembly, modes, parameters, static
 
 if TYPE_CHECKING:
     from ..io.modedata import ModeData
 
 #: Half the lateral distance between the two rails of a standard-gauge track [m].
-STANDARD_HALF_GAUGE = 0.7175
+STANDARD_HALF_GAUGE = _core.STANDARD_HALF_GAUGE_M
 
 #: Default target element length [m]; see docs/fe-model.md ("Mesh") for the reasoning.
 DEFAULT_ELEMENT_SIZE = 0.5

@@ -11,12 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tbi.io.modedata import NodeSet, SetKind
+from .. import _core
+from .modedata import NodeSet, SetKind
 
 __all__ = ["NodeSelector", "select_nodes", "rail_lines", "STANDARD_GAUGE_HALF_M"]
 
 #: Half the transverse distance between the two rails of a standard-gauge track, b₁ [m].
-STANDARD_GAUGE_HALF_M = 0.7175
+STANDARD_GAUGE_HALF_M = _core.STANDARD_HALF_GAUGE_M
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 Bound = float | tuple[float, float] | None

@@ -56,6 +56,8 @@ from pathlib import Path
 from .. import io as tbi_io
 from .. import trains as tr
 from .._files.toml import TomlFile, dumps
+from ..bridge import DEFAULT_DAMPING
+from ..vbi import STANDARD_HALF_GAUGE_M
 from ..errors import InputError
 from ..fe import BeamModel, PointMass, Span, Support, Track
 from ..track import SPECTRA, Irregularity
@@ -104,7 +106,7 @@ def read_model(path: str | Path) -> Model:
 
     dyn = f.table(doc, "dynamics")
     f.check_keys(dyn, {"damping", "max_frequency_hz"}, table="dynamics")
-    damping = dyn.get("damping", 0.01)
+    damping = dyn.get("damping", DEFAULT_DAMPING)
     values = damping if isinstance(damping, list) else [damping]
     if not values or not all(isinstance(z, (int, float)) and not isinstance(z, bool) and 0 <= z < 1 for z in values):
         raise f.error(f"damping ratio(s) must be numbers in [0, 1), got {damping!r}", "damping", "dynamics")
@@ -198,8 +200,8 @@ def _beam_model_file(path: Path):
 
 def _from_beam_model_file(f: TomlFile) -> Model:
     mf = _beam_model_file(f.path)
-    damping = mf.modes.get("damping", 0.01) if isinstance(mf.modes, dict) else 0.01
-    return Model(structure=mf.model, damping=damping if damping is not None else 0.01,
+    damping = mf.modes.get("damping", DEFAULT_DAMPING) if isinstance(mf.modes, dict) else DEFAULT_DAMPING
+    return Model(structure=mf.model, damping=damping if damping is not None else DEFAULT_DAMPING,
                  name=f.get_string(f.data, "name", default=f.path.stem))
 
 
@@ -234,7 +236,7 @@ def _structure(f: TomlFile, s: dict) -> Structure:
     for i, t in enumerate(f.tables(s, "track")):
         f.check_keys(t, set(_TRACK), table="structure.track", index=i)
         kw = {"eccentricity": f.get_number(t, "eccentricity", table="structure.track", index=i, default=0.0),
-              "half_gauge": f.get_number(t, "half_gauge", table="structure.track", index=i, default=0.7175, above=0.0)}
+              "half_gauge": f.get_number(t, "half_gauge", table="structure.track", index=i, default=STANDARD_HALF_GAUGE_M, above=0.0)}
         tracks.append(_build(f, Track, kw, "structure.track", i))
     masses = []
     for i, t in enumerate(f.tables(s, "point_mass")):

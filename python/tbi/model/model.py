@@ -20,7 +20,7 @@ import numpy as np
 from scipy import signal as sg
 
 from .. import trains as train_catalogue
-from ..bridge import Bridge, Track
+from ..bridge import DEFAULT_DAMPING, Bridge, Track
 from ..codes import mode_cutoff_hz
 from ..errors import InputError
 from ..fe import BeamModel
@@ -174,7 +174,7 @@ class Model:
     """
 
     def __init__(self, structure: BeamModel | Structure | None = None, modes: ModeData | None = None, *,
-                 damping: float | Sequence[float] = 0.01, max_frequency_hz: float | None = None,
+                 damping: float | Sequence[float] = DEFAULT_DAMPING, max_frequency_hz: float | None = None,
                  trains: Mapping[str, Any] | None = None, dt: float | None = None, method: str = "exact",
                  name: str = "", effects: Sequence[AppliedEffect] = (), ritz_springs: bool = True,
                  static_correction: bool = True, track_irregularity: Irregularity | None = None,

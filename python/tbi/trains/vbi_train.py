@@ -149,7 +149,7 @@ class VbiTrain:
     def max_frequency_hz(self) -> float:
         return float(self._core.max_frequency_hz)
 
-    def static_wheel_loads(self, half_gauge: float = 0.7175) -> np.ndarray:
+    def static_wheel_loads(self, half_gauge: float = _core.STANDARD_HALF_GAUGE_M) -> np.ndarray:
         """(n_wheelsets, 2) static wheel loads P̄ (right, left) [N] on rigid, level rails."""
         return self._core.static_wheel_loads(float(half_gauge))
 

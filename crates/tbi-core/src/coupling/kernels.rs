@@ -186,6 +186,8 @@ fn check_gram<T>(a: &[T], b: &[T], n: usize, p: usize, add: &[T], z: &[T], ps: u
 /// three entries past the diagonal into the padding), independent multiply-adds, so only
 /// the p square roots are on the critical path. `col` (≥ 2 (p + 3) values, finite) is
 /// scratch. `false` if Z is not positive definite.
+// The step uses `cholesky_with_rhs`; this is the plain factorisation it is tested against.
+#[cfg_attr(not(test), allow(dead_code))]
 #[inline(always)]
 pub fn cholesky(z: &mut [f64], p: usize, ps: usize, inv_diag: &mut [f64], col: &mut [f64]) -> bool {
     factor_rows(z, p, p, ps, inv_diag, col)
@@ -294,6 +296,8 @@ pub(super) fn cholesky_generic<T: RunValue>(
 }
 
 /// `x = (L Lᵀ)⁻¹ x` with the factor of [`cholesky`] (row stride `ps`).
+// The reference solve of the kernel tests.
+#[cfg_attr(not(test), allow(dead_code))]
 #[inline(always)]
 pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], p: usize, ps: usize, x: &mut [f64]) {
     let (x, inv_diag) = (&mut x[..p], &inv_diag[..p]);

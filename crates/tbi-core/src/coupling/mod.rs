@@ -39,15 +39,15 @@
 
 pub mod frequency_bound;
 pub mod hinge_coordinates;
-pub mod kernels;
+pub(crate) mod kernels;
 pub mod newmark;
 pub mod operators;
 pub mod passage;
-pub mod rail_table;
-pub mod row_groups;
-pub mod run_value;
-pub mod sparse;
-pub mod sparse_cholesky;
+pub(crate) mod rail_table;
+pub(crate) mod row_groups;
+pub(crate) mod run_value;
+pub(crate) mod sparse;
+pub(crate) mod sparse_cholesky;
 pub mod stepper;
 pub mod vbi_train;
 pub mod vehicle_operators;

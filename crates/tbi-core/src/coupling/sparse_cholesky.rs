@@ -85,6 +85,8 @@ impl Substitution {
     }
 
     /// The substitution on `y`.
+    // Used by the f64 solves below, which the generic (`RunValue`) solves are tested against.
+    #[cfg_attr(not(test), allow(dead_code))]
     #[inline(always)]
     fn apply(&self, y: &mut [f64]) {
         self.apply_with(y, |a, v, b| a - v * b, |a, s| a * s);
@@ -213,6 +215,7 @@ impl SparseCholesky {
     ///
     /// # Panics
     /// If `b`, `x` or `work` is shorter than n.
+    #[cfg_attr(not(test), allow(dead_code))] // f64 reference of the `_runs` solves
     pub fn solve(&self, b: &[f64], x: &mut [f64], work: &mut [f64]) {
         self.forward(b, work);
         self.backward(work, x);
@@ -229,6 +232,7 @@ impl SparseCholesky {
     /// # Panics
     /// If `y` is shorter than n.
     #[inline]
+    #[cfg_attr(not(test), allow(dead_code))] // f64 reference of the `_runs` solves
     pub fn forward_ordered(&self, y: &mut [f64]) {
         // The scaling of the empty rows (forward's permutation pass, without the gather),
         // then the rows with entries.
@@ -241,6 +245,7 @@ impl SparseCholesky {
     /// # Panics
     /// If `y` is shorter than n.
     #[inline]
+    #[cfg_attr(not(test), allow(dead_code))] // f64 reference of the `_runs` solves
     pub fn backward_ordered(&self, y: &mut [f64]) {
         self.upper.apply(&mut y[..self.n]);
     }
@@ -266,6 +271,7 @@ impl SparseCholesky {
     /// # Panics
     /// If `y` or `x` is shorter than n.
     #[inline]
+    #[cfg_attr(not(test), allow(dead_code))] // f64 reference of the `_runs` solves
     pub fn backward(&self, y: &mut [f64], x: &mut [f64]) {
         let n = self.n;
         let (y, x) = (&mut y[..n], &mut x[..n]);

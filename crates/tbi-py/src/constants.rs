@@ -1,0 +1,30 @@
+//! The core's constants and code rules, exported so that Python uses them instead of copies.
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// max(30 Hz, 1.5 f₁, f₃) of the given frequencies in Hz (any order): the EN 1990 A2 cut-off.
+#[pyfunction]
+fn en1990_cutoff_hz(frequencies_hz: Vec<f64>) -> PyResult<f64> {
+    if frequencies_hz.is_empty() || frequencies_hz.iter().any(|f| !f.is_finite()) {
+        return Err(PyValueError::new_err(
+            "frequencies_hz: give at least one finite frequency [Hz]",
+        ));
+    }
+    let mut f = frequencies_hz;
+    f.sort_by(f64::total_cmp);
+    Ok(tbi_core::rules::en1990_cutoff_hz(f[0], f.get(2).copied()))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add(
+        "STANDARD_HALF_GAUGE_M",
+        tbi_core::coupling::STANDARD_HALF_GAUGE,
+    )?;
+    m.add(
+        "DEFAULT_DAMPING_RATIO",
+        tbi_core::modal::DEFAULT_DAMPING_RATIO,
+    )?;
+    m.add_function(wrap_pyfunction!(en1990_cutoff_hz, m)?)?;
+    Ok(())
+}
