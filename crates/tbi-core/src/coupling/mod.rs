@@ -7,10 +7,10 @@
 //!   (bridge response at the output points, vehicle DOF histories, car-body accelerations,
 //!   wheel–rail forces, static wheel loads);
 //! - [`stepper`]: [`VbiStepper`], the coupled step itself, written once over a
-//!   [`run_value::RunValue`]: one run (`f64`, [`simulate_vbi`]) or a batch of runs side by side
+//!   `run_value::RunValue`: one run (`f64`, [`simulate_vbi`]) or a batch of runs side by side
 //!   in SIMD lanes ([`LaneStepper`], the sweep kernel); [`operators`]: the constant blocks it needs, of which
 //!   the train's ([`vehicle_operators`]) are built once per train and step and shared;
-//! - [`newmark`], [`sparse`], [`sparse_cholesky`]: Newmark constants, compressed train
+//! - [`newmark`], `sparse`, `sparse_cholesky`: Newmark constants, compressed train
 //!   matrices and the sparse factor of the vehicle block.
 //!
 //! ```

@@ -28,8 +28,8 @@
 //! The vehicle state is kept in the operators' hinge coordinates q (x_v = T q, see
 //! [`super::hinge_coordinates`]); [`VbiStepper::vehicle_state`] returns x_v.
 //!
-//! The stepper is written once over its value type ([`RunValue`]): `f64` for one run, or
-//! [`Lanes`] for a batch of runs of one train side by side ([`LaneStepper`], a sweep), where
+//! The stepper is written once over its value type (`RunValue`): `f64` for one run, or
+//! `Lanes` for a batch of runs of one train side by side ([`LaneStepper`], a sweep), where
 //! every pass over a sparse train matrix, the S_vv factor or a dense block of the Woodbury
 //! solve serves all the runs in one SIMD instruction. Only positions differ between the runs
 //! of a batch, and so Φ and the set of wheelsets on the bridge: each run keeps its own set,
@@ -204,7 +204,7 @@ pub struct LaneRun<'a> {
     pub profile: &'a IrregularityProfile,
 }
 
-/// Up to [`LANES`] coupled runs of one train stepped together, one per SIMD lane.
+/// Up to `LANES` coupled runs of one train stepped together, one per SIMD lane.
 pub type LaneStepper<'a> = VbiStepper<'a, Lanes>;
 
 /// What is a run's own in a batch: its position, its wheelsets on the bridge and the contact
@@ -267,7 +267,7 @@ impl<'a> Run<'a> {
     }
 }
 
-/// The state of [`RunValue::WIDTH`] coupled runs of one train and the work buffers of their
+/// The state of `RunValue::WIDTH` coupled runs of one train and the work buffers of their
 /// step: `VbiStepper<f64>` is one run, [`LaneStepper`] a batch.
 pub struct VbiStepper<'a, V: RunValue = f64> {
     ops: &'a CoupledOperators,
@@ -458,7 +458,7 @@ impl<'a> VbiStepper<'a, f64> {
 
 impl<'a> VbiStepper<'a, Lanes> {
     /// The runs at t = 0, each in the state [`VbiStepper::new`] gives it. `runs` has 1 to
-    /// [`LANES`] entries on the same rails; missing lanes repeat the last run (their results
+    /// `LANES` entries on the same rails; missing lanes repeat the last run (their results
     /// are not meaningful). A run that cannot start is kept as a failed lane
     /// ([`LaneStepper::lane_error`]).
     ///

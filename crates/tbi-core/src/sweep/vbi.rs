@@ -8,7 +8,7 @@
 //! ([`VbiSweep::with_car_body_series`]) a run also keeps its car-body accelerations, the one
 //! history the vehicle indices of a whole record need (Sperling's Wz, computed by the caller).
 //!
-//! A sweep computes the runs of a train [`LANES`] at a time ([`RunKernel::run_group`]: one
+//! A sweep computes the runs of a train `LANES` at a time ([`RunKernel::run_group`]: one
 //! [`LaneStepper`] over the train's [`CoupledOperators`], built once per train and kept until
 //! its last run), reducing every step to the peaks as it goes; [`RunKernel::run`] computes one
 //! run through [`crate::coupling::simulate_vbi`] (the same stepper with one run: the group
