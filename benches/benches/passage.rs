@@ -65,10 +65,7 @@ fn passage(c: &mut Criterion) {
                 ("newmark", Method::AVERAGE_ACCELERATION),
                 ("exact", Method::PiecewiseLinearExact),
             ] {
-                let opts = PassageOptions {
-                    method,
-                    ..Default::default()
-                };
+                let opts = PassageOptions::default().with_method(method);
                 let r = simulate_moving_loads(
                     &bridge,
                     &train,

@@ -53,10 +53,7 @@ fn main() {
         .unwrap_or(2000);
     let (bridge, train) = (bridge(), hslm_a1());
     let outputs = OutputPoints::along_rail(&bridge.rails()[0], &[12.5]).unwrap();
-    let opts = PassageOptions {
-        method,
-        ..PassageOptions::default()
-    };
+    let opts = PassageOptions::default().with_method(method);
     let track = Track::new(0, 0);
     let speed = 300.0 / 3.6;
     let mut times = Vec::with_capacity(reps);

@@ -48,10 +48,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if only != Some("tlm") {
             let t0 = Instant::now();
-            let vopts = VbiOptions {
-                record_vehicle: std::env::var("TBI_VEHICLE").is_ok(),
-                ..VbiOptions::default()
-            };
+            let vopts =
+                VbiOptions::default().with_record_vehicle(std::env::var("TBI_VEHICLE").is_ok());
             let r = simulate_vbi(
                 &bridge,
                 &train,

@@ -150,10 +150,7 @@ fn tlm(outputs: &str, method: Method) -> Golden {
     let d = deck();
     let axles = vbi_train("HSLM-A10").axle_train().unwrap();
     let points = if outputs == "deck" { &d.deck } else { &d.one };
-    let opts = PassageOptions {
-        method,
-        ..PassageOptions::default()
-    };
+    let opts = PassageOptions::default().with_method(method);
     let r = simulate_moving_loads(&d.bridge, &axles, d.track, 300.0 / 3.6, points, &opts).unwrap();
     let mut g = Golden::new();
     add_response(&mut g, &r);
@@ -168,11 +165,9 @@ fn vbi(train: &str, irregular: bool, beta: f64, outputs: &str) -> Golden {
     } else {
         IrregularityProfile::zero()
     };
-    let opts = VbiOptions {
-        beta,
-        x_start: Some(-15.0),
-        ..VbiOptions::default()
-    };
+    let opts = VbiOptions::default()
+        .with_beta(beta)
+        .with_x_start(Some(-15.0));
     let r = simulate_vbi(
         &d.bridge,
         &vbi_train(train),
@@ -239,10 +234,7 @@ fn vbi_sweep() -> Golden {
         Arc::new(vbi_train("RENFE-S102")),
     ];
     let profiles = vec![Arc::new(IrregularityProfile::zero()), Arc::new(rough())];
-    let opts = VbiOptions {
-        x_start: Some(-15.0),
-        ..VbiOptions::default()
-    };
+    let opts = VbiOptions::default().with_x_start(Some(-15.0));
     let kernel =
         VbiSweep::new(&d.bridge, &d.deck, &trains, &profiles, d.track, &opts, None).unwrap();
     let list = runs(&[

@@ -28,10 +28,7 @@ fn max_deck_acceleration_is_dt_independent_on_the_benchmark() {
     );
     let train = VbiTrain::from_params(&catalogue_train("HSLM-A10").unwrap()).unwrap();
     let run = |dt: f64| {
-        let opts = VbiOptions {
-            dt,
-            ..VbiOptions::default()
-        };
+        let opts = VbiOptions::default().with_dt(dt);
         simulate_vbi(
             &bridge,
             &train,
@@ -70,10 +67,7 @@ fn max_deck_acceleration_is_dt_independent_on_the_benchmark() {
              100.0 * (acc1 / acc2 - 1.0), 100.0 * (w1 / w2 - 1.0), 100.0 * (f1 / f2 - 1.0));
     let axles = train.axle_train().unwrap();
     let tlm = |dt: f64| {
-        let opts = tbi_core::passage::PassageOptions {
-            dt,
-            ..Default::default()
-        };
+        let opts = tbi_core::passage::PassageOptions::default().with_dt(dt);
         tbi_core::passage::simulate_moving_loads(
             &bridge,
             &axles,
@@ -97,10 +91,7 @@ fn max_deck_acceleration_is_dt_independent_on_the_benchmark() {
     let b30 = bridge.select_modes(&low).unwrap();
     let o30 = outputs.select_modes(&low).unwrap();
     let run30 = |dt: f64| {
-        let opts = VbiOptions {
-            dt,
-            ..VbiOptions::default()
-        };
+        let opts = VbiOptions::default().with_dt(dt);
         simulate_vbi(
             &b30,
             &train,

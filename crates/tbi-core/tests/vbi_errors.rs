@@ -42,56 +42,18 @@ fn bad_run_parameters_are_named() {
     let zero = IrregularityProfile::zero();
     let ok = VbiOptions::default();
     assert!(message(&ok, -1.0, &zero).contains("speed"));
-    assert!(message(
-        &VbiOptions {
-            dt: 0.0,
-            ..ok.clone()
-        },
-        10.0,
-        &zero
-    )
-    .contains("dt"));
-    assert!(message(
-        &VbiOptions {
-            half_gauge: f64::NAN,
-            ..ok.clone()
-        },
-        10.0,
-        &zero
-    )
-    .contains("half_gauge"));
-    assert!(message(
-        &VbiOptions {
-            gamma: 0.4,
-            ..ok.clone()
-        },
-        10.0,
-        &zero
-    )
-    .contains("gamma, beta"));
+    assert!(message(&ok.clone().with_dt(0.0), 10.0, &zero).contains("dt"));
+    assert!(message(&ok.clone().with_half_gauge(f64::NAN), 10.0, &zero).contains("half_gauge"));
+    assert!(message(&ok.clone().with_gamma(0.4), 10.0, &zero).contains("gamma, beta"));
     // Fox-Goodwin beyond its stability limit (modes at 5 and 20 Hz: the limit is ~17 ms).
-    let e = message(
-        &VbiOptions {
-            dt: 0.05,
-            beta: 1.0 / 12.0,
-            ..ok.clone()
-        },
-        10.0,
-        &zero,
-    );
+    let e = message(&ok.clone().with_dt(0.05).with_beta(1.0 / 12.0), 10.0, &zero);
     assert!(
         e.contains("conditionally stable") && e.contains("or beta = 1/4"),
         "{e}"
     );
-    assert!(message(
-        &VbiOptions {
-            x_start: Some(f64::INFINITY),
-            ..ok.clone()
-        },
-        10.0,
-        &zero
-    )
-    .contains("x_start"));
+    assert!(
+        message(&ok.clone().with_x_start(Some(f64::INFINITY)), 10.0, &zero).contains("x_start")
+    );
     // A profile that ends before the train leaves the bridge: refused before the run starts.
     let short = spectral_profile(
         &TrackSpectra::claus_schiehlen(),

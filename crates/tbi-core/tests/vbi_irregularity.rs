@@ -50,11 +50,9 @@ fn harmonic_irregularity_gives_the_base_excitation_transfer() {
     let beam = SsBeam::span25(5.0, 3);
     let bridge = beam.bridge(0.25);
     let outputs = beam.outputs(&bridge, &[12.5]);
-    let opts = VbiOptions {
-        x_start: Some(-400.0),
-        tail_s: 0.0,
-        ..VbiOptions::default()
-    };
+    let opts = VbiOptions::default()
+        .with_x_start(Some(-400.0))
+        .with_tail_s(0.0);
     let profile = harmonic(amplitude, wavelength, -410.0, 100.0);
     let r = simulate_vbi(
         &bridge,
@@ -109,12 +107,10 @@ fn irregular_run_converges_at_second_order_in_dt() {
     .unwrap();
     let speed = 250.0 / 3.6;
     let run = |dt: f64| {
-        let opts = VbiOptions {
-            dt,
-            x_start: Some(-30.0),
-            tail_s: 0.2,
-            ..VbiOptions::default()
-        };
+        let opts = VbiOptions::default()
+            .with_dt(dt)
+            .with_x_start(Some(-30.0))
+            .with_tail_s(0.2);
         simulate_vbi(
             &bridge,
             &train,

@@ -46,18 +46,12 @@ fn distance_to_moving_load(f_hz: f64, wheel_mass: f64) -> f64 {
         stiffness: k,
         damping: 0.1 * 2.0 * (k * body).sqrt(),
     };
-    let opts = VbiOptions {
-        tail_s: 0.5,
-        ..VbiOptions::default()
-    };
+    let opts = VbiOptions::default().with_tail_s(0.5);
     let r = vbi(&beam, &sm.train(), 30.0, &opts);
     let bridge = beam.bridge(0.25);
     let outputs = beam.outputs(&bridge, &[beam.length / 2.0]);
     let tlm_train = AxleTrain::new("load", vec![0.0], vec![200e3]).unwrap();
-    let popts = PassageOptions {
-        tail_s: 0.5,
-        ..PassageOptions::default()
-    };
+    let popts = PassageOptions::default().with_tail_s(0.5);
     let t = simulate_moving_loads(
         &bridge,
         &tlm_train,
@@ -114,11 +108,7 @@ fn stiff_suspension_tends_to_the_moving_mass() {
             stiffness: body * (2.0 * std::f64::consts::PI * f_hz).powi(2),
             damping: 0.0,
         };
-        let opts = VbiOptions {
-            dt,
-            tail_s: 0.3,
-            ..VbiOptions::default()
-        };
+        let opts = VbiOptions::default().with_dt(dt).with_tail_s(0.3);
         let r = vbi(&beam, &sm.train(), speed, &opts);
         let h = 5e-6;
         let every = (dt / h).round() as usize;
@@ -160,11 +150,7 @@ fn crawling_train_gives_the_static_deflection_and_the_static_axle_loads() {
     }
     let train = VbiTrain::from_params(&params).unwrap();
     let speed = 2.0;
-    let opts = VbiOptions {
-        dt: 2e-3,
-        tail_s: 0.0,
-        ..VbiOptions::default()
-    };
+    let opts = VbiOptions::default().with_dt(2e-3).with_tail_s(0.0);
     let bridge = beam.bridge(0.25);
     let outputs = beam.outputs(&bridge, &[beam.length / 2.0]);
     let r = simulate_vbi(

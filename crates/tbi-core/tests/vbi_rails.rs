@@ -39,11 +39,9 @@ fn one_rail_line_equals_two_identical_rail_lines() {
         &SpectralProfileOptions::new(-150.0, 150.0, 9),
     )
     .unwrap();
-    let opts = VbiOptions {
-        x_start: Some(-20.0),
-        tail_s: 0.2,
-        ..VbiOptions::default()
-    };
+    let opts = VbiOptions::default()
+        .with_x_start(Some(-20.0))
+        .with_tail_s(0.2);
     let out_one = beam.outputs(&one, &[12.5]);
     let out_two = beam.outputs(&two, &[12.5]);
     let speed = 250.0 / 3.6;

@@ -14,11 +14,7 @@ const RK4_STEP: f64 = 2e-5;
 fn run(beam: &SsBeam, sm: &SprungMass, speed: f64, dt: f64) -> VbiResponse {
     let bridge = beam.bridge(0.25);
     let outputs = beam.outputs(&bridge, &[beam.length / 2.0]);
-    let opts = VbiOptions {
-        dt,
-        tail_s: 0.5,
-        ..VbiOptions::default()
-    };
+    let opts = VbiOptions::default().with_dt(dt).with_tail_s(0.5);
     simulate_vbi(
         &bridge,
         &sm.train(),

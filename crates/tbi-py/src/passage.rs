@@ -55,13 +55,12 @@ fn simulate_moving_loads_py<'py>(
         axle_loads.as_array().to_vec(),
     )
     .map_err(|e| to_py(py, e))?;
-    let opts = PassageOptions {
-        dt,
-        method: method_from(method, gamma, beta)?,
-        tail_s,
-        record_modal,
-        x_start,
-    };
+    let opts = PassageOptions::default()
+        .with_dt(dt)
+        .with_method(method_from(method, gamma, beta)?)
+        .with_tail_s(tail_s)
+        .with_record_modal(record_modal)
+        .with_x_start(x_start);
     let track = Track {
         left,
         right,

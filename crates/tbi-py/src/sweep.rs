@@ -254,13 +254,12 @@ fn sweep_moving_loads<'py>(
         .into_iter()
         .map(|t| train_on_track(py, bridge, t))
         .collect::<PyResult<Vec<_>>>()?;
-    let opts = PassageOptions {
-        dt,
-        method: method_from(method, gamma, beta)?,
-        tail_s,
-        record_modal: false,
-        x_start,
-    };
+    let opts = PassageOptions::default()
+        .with_dt(dt)
+        .with_method(method_from(method, gamma, beta)?)
+        .with_tail_s(tail_s)
+        .with_record_modal(false)
+        .with_x_start(x_start);
     let filter = lowpass_from(py, lowpass_sos)?;
     let specs: Vec<RunSpec> = runs
         .iter()
@@ -325,15 +324,13 @@ fn sweep_vbi<'py>(
     );
     let fleet: Vec<_> = trains.iter().map(|t| t.inner.clone()).collect();
     let profiles: Vec<_> = profiles.iter().map(|p| p.inner.clone()).collect();
-    let opts = VbiOptions {
-        dt,
-        gamma,
-        beta,
-        tail_s,
-        x_start,
-        half_gauge,
-        ..VbiOptions::default()
-    };
+    let opts = VbiOptions::default()
+        .with_dt(dt)
+        .with_gamma(gamma)
+        .with_beta(beta)
+        .with_tail_s(tail_s)
+        .with_x_start(x_start)
+        .with_half_gauge(half_gauge);
     let filter = lowpass_from(py, lowpass_sos)?;
     let specs: Vec<RunSpec> = runs
         .iter()

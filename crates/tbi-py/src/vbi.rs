@@ -323,16 +323,15 @@ fn simulate_vbi_py<'py>(
     let b = &bridge.inner;
     let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
     let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
-    let opts = VbiOptions {
-        dt,
-        gamma,
-        beta,
-        tail_s,
-        x_start,
-        half_gauge,
-        record_modal,
-        record_vehicle,
-    };
+    let opts = VbiOptions::default()
+        .with_dt(dt)
+        .with_gamma(gamma)
+        .with_beta(beta)
+        .with_tail_s(tail_s)
+        .with_x_start(x_start)
+        .with_half_gauge(half_gauge)
+        .with_record_modal(record_modal)
+        .with_record_vehicle(record_vehicle);
     let profile: Arc<IrregularityProfile> = irregularity
         .map(|p| p.inner.clone())
         .unwrap_or_else(|| Arc::new(IrregularityProfile::zero()));

@@ -25,6 +25,7 @@ pub const STANDARD_HALF_GAUGE: f64 = 0.7175;
 /// vehicle DOF histories nor the modal coordinates are kept (car-body accelerations and
 /// wheel forces always are).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct VbiOptions {
     /// Time step \[s\].
     pub dt: f64,
@@ -60,6 +61,66 @@ impl Default for VbiOptions {
             record_modal: false,
             record_vehicle: false,
         }
+    }
+}
+
+/// Builders: `VbiOptions::default().with_dt(5e-4)…` (the struct is `#[non_exhaustive]`, so a
+/// field added later does not break code that builds it).
+impl VbiOptions {
+    /// Sets `dt` (time step in s).
+    #[must_use]
+    pub fn with_dt(mut self, dt: f64) -> Self {
+        self.dt = dt;
+        self
+    }
+
+    /// Sets `gamma` (Newmark γ).
+    #[must_use]
+    pub fn with_gamma(mut self, gamma: f64) -> Self {
+        self.gamma = gamma;
+        self
+    }
+
+    /// Sets `beta` (Newmark β).
+    #[must_use]
+    pub fn with_beta(mut self, beta: f64) -> Self {
+        self.beta = beta;
+        self
+    }
+
+    /// Sets `tail_s` (free vibration after the train in s).
+    #[must_use]
+    pub fn with_tail_s(mut self, tail_s: f64) -> Self {
+        self.tail_s = tail_s;
+        self
+    }
+
+    /// Sets `x_start` (first axle at t = 0, in m).
+    #[must_use]
+    pub fn with_x_start(mut self, x_start: Option<f64>) -> Self {
+        self.x_start = x_start;
+        self
+    }
+
+    /// Sets `half_gauge` (l_v/2 in m).
+    #[must_use]
+    pub fn with_half_gauge(mut self, half_gauge: f64) -> Self {
+        self.half_gauge = half_gauge;
+        self
+    }
+
+    /// Sets `record_modal` (keep ξ, ξ̇, ξ̈).
+    #[must_use]
+    pub fn with_record_modal(mut self, record_modal: bool) -> Self {
+        self.record_modal = record_modal;
+        self
+    }
+
+    /// Sets `record_vehicle` (keep x_v, ẋ_v, ẍ_v).
+    #[must_use]
+    pub fn with_record_vehicle(mut self, record_vehicle: bool) -> Self {
+        self.record_vehicle = record_vehicle;
+        self
     }
 }
 

@@ -8,6 +8,7 @@ use crate::modal::ModalBridge;
 /// Options of one passage. `Default` gives dt = 1 ms, average-acceleration Newmark, 1 s of
 /// free vibration after the last axle leaves, the first axle at the start of the rails at t = 0.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct PassageOptions {
     /// Time step (s).
     pub dt: f64,
@@ -29,6 +30,45 @@ impl Default for PassageOptions {
             record_modal: false,
             x_start: None,
         }
+    }
+}
+
+/// Builders: `PassageOptions::default().with_dt(5e-4)…` (the struct is `#[non_exhaustive]`, so a
+/// field added later does not break code that builds it).
+impl PassageOptions {
+    /// Sets `dt` (time step in s).
+    #[must_use]
+    pub fn with_dt(mut self, dt: f64) -> Self {
+        self.dt = dt;
+        self
+    }
+
+    /// Sets `method` (the integrator).
+    #[must_use]
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Sets `tail_s` (free vibration after the train in s).
+    #[must_use]
+    pub fn with_tail_s(mut self, tail_s: f64) -> Self {
+        self.tail_s = tail_s;
+        self
+    }
+
+    /// Sets `record_modal` (keep the modal coordinates).
+    #[must_use]
+    pub fn with_record_modal(mut self, record_modal: bool) -> Self {
+        self.record_modal = record_modal;
+        self
+    }
+
+    /// Sets `x_start` (first axle at t = 0, in m).
+    #[must_use]
+    pub fn with_x_start(mut self, x_start: Option<f64>) -> Self {
+        self.x_start = x_start;
+        self
     }
 }
 
