@@ -104,7 +104,12 @@ def test_left_rail_share_splits_the_load_between_the_rails():
 
 
 def test_long_runs_release_the_gil(bridge):
-    """A Python thread keeps running while simulate() works in Rust."""
+    """A Python thread keeps running while simulate() works in Rust.
+
+    The run is lengthened (more output points, then a slower train) until it lasts long
+    enough to tell, so the test does not depend on how fast the machine or the engine is.
+    A run that held the GIL would let the 1 ms ticker in at most at its start and end.
+    """
     train = tbi.trains.hslm_a(1)
     ticks = []
     stop = threading.Event()
@@ -116,11 +121,22 @@ def test_long_runs_release_the_gil(bridge):
 
     t = threading.Thread(target=ticker)
     t.start()
-    t0 = time.perf_counter()
-    tbi.simulate(bridge, train, speed_kmh=10.0, outputs="midspan", dt=2e-4, tail_s=0.0)
-    t1 = time.perf_counter()
-    stop.set()
-    t.join()
+    try:
+        n_points, speed_kmh = 1, 10.0
+        for _ in range(8):
+            t0 = time.perf_counter()
+            outputs = np.linspace(1.0, 24.0, n_points)
+            tbi.simulate(bridge, train, speed_kmh=speed_kmh, outputs=outputs, dt=2e-4, tail_s=0.0)
+            t1 = time.perf_counter()
+            if t1 - t0 > 0.1:
+                break
+            if n_points < 64:
+                n_points *= 4
+            else:
+                speed_kmh /= 2
+    finally:
+        stop.set()
+        t.join()
     during = [x for x in ticks if t0 < x < t1]
-    assert t1 - t0 > 0.05, "the run is too short to tell"
-    assert len(during) >= 5
+    assert t1 - t0 > 0.1, "the run is too short to tell"
+    assert len(during) >= 10
