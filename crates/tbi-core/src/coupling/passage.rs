@@ -125,6 +125,7 @@ impl VbiOptions {
 }
 
 /// Vehicle DOF histories, `[step][dof]` row-major over x_v.
+#[non_exhaustive]
 #[derive(Debug, Clone, Default)]
 pub struct VehicleHistory {
     pub n_dofs: usize,
@@ -137,6 +138,7 @@ pub struct VehicleHistory {
 }
 
 /// The response of one VBI passage.
+#[non_exhaustive]
 #[derive(Debug, Clone)]
 pub struct VbiResponse {
     /// Bridge response at the output points (same layout as the TLM [`Response`]).

@@ -4,6 +4,7 @@ use crate::record::{Histories, ModalHistory};
 use crate::rules::Warning;
 
 /// The response of one passage at the output points, `[step][point]` row-major, t_n = n·dt.
+#[non_exhaustive]
 #[derive(Debug, Clone)]
 pub struct Response {
     pub dt: f64,

@@ -16,6 +16,7 @@ pub struct RunSpec {
 }
 
 /// The peaks one run reduces to, per output point of the deck.
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunRecord {
     /// max_t |a(t)| at each output point [m/s²] (after the low-pass, when one is set).
@@ -31,6 +32,7 @@ pub struct RunRecord {
 }
 
 /// The vehicle peaks of one VBI run.
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq)]
 pub struct VehiclePeaks {
     /// max_t |a| of each car body's vertical acceleration [m/s²], front to rear.
