@@ -40,6 +40,9 @@ pub mod tlm;
 pub mod train;
 pub mod vehicle;
 
+#[cfg(test)]
+mod test_support;
+
 pub use error::{Error, Result};
 
 // The facade: what an embedding tool needs (see the crate README).

@@ -491,17 +491,8 @@ mod tests {
 
     /// A 25 m span with three exact modes on two rail lines with the same shapes.
     fn span() -> (ModalBridge, OutputPoints) {
-        let (l, nm, nn) = (25.0_f64, 3usize, 51usize);
-        let x: Vec<f64> = (0..nn).map(|i| l * i as f64 / (nn - 1) as f64).collect();
-        let scale = (2.0 / (1.5e4 * l)).sqrt();
-        let (mut values, mut slopes) = (Vec::new(), Vec::new());
-        for &xi in &x {
-            for n in 1..=nm {
-                let k = n as f64 * std::f64::consts::PI / l;
-                values.push(scale * (k * xi).sin());
-                slopes.push(scale * k * (k * xi).cos());
-            }
-        }
+        let (x, values, slopes) = crate::test_support::ss_span_shapes(25.0, 1.5e4, 3, 51);
+        let nm = 3;
         let rail = |name: &str| {
             RailLine::new(name, x.clone(), values.clone(), Some(slopes.clone()), nm).unwrap()
         };

@@ -520,25 +520,13 @@ fn peak_unloading(p_static: f64, force_min: f64, force_max: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modal::RailLine;
     use crate::sweep::run_batch;
     use crate::vehicle::data_file::catalogue_train;
     use std::sync::Mutex;
 
     /// A 25 m simply supported span with three exact modes on one rail line used for both rails.
     fn span() -> (ModalBridge, OutputPoints) {
-        let (l, nm, nn) = (25.0_f64, 3usize, 51usize);
-        let x: Vec<f64> = (0..nn).map(|i| l * i as f64 / (nn - 1) as f64).collect();
-        let scale = (2.0 / (1.5e4 * l)).sqrt();
-        let (mut values, mut slopes) = (Vec::new(), Vec::new());
-        for &xi in &x {
-            for n in 1..=nm {
-                let k = n as f64 * std::f64::consts::PI / l;
-                values.push(scale * (k * xi).sin());
-                slopes.push(scale * k * (k * xi).cos());
-            }
-        }
-        let rail = RailLine::new("rail", x, values, Some(slopes), nm).unwrap();
+        let rail = crate::test_support::ss_span_rail("rail", 25.0, 1.5e4, 3, 51);
         let bridge =
             ModalBridge::new(vec![5.0, 20.0, 45.0], vec![0.01; 3], vec![rail.clone()]).unwrap();
         let outputs = OutputPoints::along_rail(&rail, &[6.25, 12.5]).unwrap();

@@ -249,13 +249,7 @@ pub fn moving_load_forces(
 mod tests {
     use super::*;
 
-    fn rail(name: &str, x: Vec<f64>, nm: usize, phase: f64) -> RailLine {
-        let values: Vec<f64> = x
-            .iter()
-            .flat_map(|&xi| (0..nm).map(move |j| ((j + 1) as f64 * 0.13 * xi + phase).sin() + 0.2))
-            .collect();
-        RailLine::new(name, x, values, None, nm).unwrap()
-    }
+    use crate::test_support::sine_rail as rail;
 
     /// The forces of every axle on the track through the rails' own Hermite interpolation
     /// ([`RailLine::accumulate`]), step by step: an independent evaluation of the force law.

@@ -204,26 +204,13 @@ pub fn quasi_static_peaks(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modal::RailLine;
     use crate::run::{Response, Track};
     use crate::tlm::simulate_moving_loads;
     use crate::train::AxleTrain;
 
     /// A simply supported span sampled at 51 nodes: ψ_n = sin(nπx/L), three modes.
     fn span() -> (ModalBridge, OutputPoints) {
-        let (l, nm, nn) = (20.0_f64, 3usize, 51usize);
-        let x: Vec<f64> = (0..nn).map(|i| l * i as f64 / (nn - 1) as f64).collect();
-        let scale = (2.0 / (1.2e4 * l)).sqrt();
-        let mut values = Vec::new();
-        let mut slopes = Vec::new();
-        for &xi in &x {
-            for n in 1..=nm {
-                let k = n as f64 * std::f64::consts::PI / l;
-                values.push(scale * (k * xi).sin());
-                slopes.push(scale * k * (k * xi).cos());
-            }
-        }
-        let rail = RailLine::new("rail", x, values, Some(slopes), nm).unwrap();
+        let rail = crate::test_support::ss_span_rail("rail", 20.0, 1.2e4, 3, 51);
         let bridge =
             ModalBridge::new(vec![6.0, 24.0, 54.0], vec![0.02; 3], vec![rail.clone()]).unwrap();
         let outputs = OutputPoints::along_rail(&rail, &[5.0, 10.0, 13.0]).unwrap();

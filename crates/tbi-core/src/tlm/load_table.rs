@@ -199,17 +199,10 @@ fn add_substituted(p: &[f64], alpha: f64, beta: f64, scale: f64, nm: usize, out:
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modal::RailLine;
     use crate::run::Track;
     use crate::tlm::moving_load_forces;
 
-    fn rail(name: &str, x: Vec<f64>, nm: usize, phase: f64) -> RailLine {
-        let values: Vec<f64> = x
-            .iter()
-            .flat_map(|&xi| (0..nm).map(move |j| ((j + 1) as f64 * 0.13 * xi + phase).sin() + 0.2))
-            .collect();
-        RailLine::new(name, x, values, None, nm).unwrap()
-    }
+    use crate::test_support::sine_rail as rail;
 
     /// The table's forces equal the step-by-step forces to rounding, for rails that
     /// share their nodes and rails that do not, with non-zero shapes at the rail ends, and at
