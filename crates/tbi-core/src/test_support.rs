@@ -47,3 +47,16 @@ pub(crate) fn sine_rail(name: &str, x: Vec<f64>, n_modes: usize, phase: f64) -> 
         .collect();
     RailLine::new(name, x, values, None, n_modes).unwrap()
 }
+
+/// scipy.signal.butter(4, 30, fs=1000, output="sos"), printed with repr.
+pub(crate) const BUTTER4_30HZ_1KHZ: [crate::record::lowpass::Section; 2] = [
+    [
+        6.23869835484794e-05,
+        0.0001247739670969588,
+        6.23869835484794e-05,
+        1.0,
+        -1.6746609472909773,
+        0.7048586816622795,
+    ],
+    [1.0, 2.0, 1.0, 1.0, -1.8331252600998054, 0.8661804464426682],
+];

@@ -243,18 +243,7 @@ impl Recorder for LowpassPeakRecorder<'_> {
 mod tests {
     use super::*;
 
-    /// scipy.signal.butter(4, 30, fs=1000, output="sos"), printed with repr.
-    const BUTTER4_30HZ_1KHZ: [Section; 2] = [
-        [
-            6.23869835484794e-05,
-            0.0001247739670969588,
-            6.23869835484794e-05,
-            1.0,
-            -1.6746609472909773,
-            0.7048586816622795,
-        ],
-        [1.0, 2.0, 1.0, 1.0, -1.8331252600998054, 0.8661804464426682],
-    ];
+    use crate::test_support::BUTTER4_30HZ_1KHZ;
 
     /// scipy.signal.sosfilt_zi of the sections above.
     const ZI_SCIPY: [[f64; 2]; 2] = [

@@ -256,19 +256,7 @@ mod tests {
     /// projecting is the same linear map); the displacement peaks are not filtered.
     #[test]
     fn lowpass_peaks_equal_filtered_histories() {
-        // scipy.signal.butter(4, 30, fs=1000, output="sos").
-        let filter = SosFilter::new(vec![
-            [
-                6.23869835484794e-05,
-                0.0001247739670969588,
-                6.23869835484794e-05,
-                1.0,
-                -1.6746609472909773,
-                0.7048586816622795,
-            ],
-            [1.0, 2.0, 1.0, 1.0, -1.8331252600998054, 0.8661804464426682],
-        ])
-        .unwrap();
+        let filter = SosFilter::new(crate::test_support::BUTTER4_30HZ_1KHZ.to_vec()).unwrap();
         for (np, nm, nt) in [(1, 3, 1000), (9, 6, 800)] {
             let (out, h) = (points(np, nm), history(nt, nm));
             let projection = Projection::new(out.shapes(), np, nm);
