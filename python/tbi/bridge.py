@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Iterable, Sequence, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from .errors import ModeFileError
@@ -50,13 +51,13 @@ class Bridge:
         when the modes carry them (default True).
     """
 
-    def __init__(self, modes: ModeData, *, damping: float | Sequence[float] | None = None,
+    def __init__(self, modes: ModeData, *, damping: float | Sequence[float] | npt.NDArray[np.float64] | None = None,
                  use_rotations: bool = True) -> None:
         modes.validate()
         self._modes = modes
         self._use_rotations = use_rotations
         self._mode_index = np.arange(modes.n_modes)
-        self._outputs_cache: dict = {}
+        self._outputs_cache: dict[tuple, _core.OutputPoints] = {}
         zeta = self._resolve_damping(damping)
         self._core = _core.ModalBridge(
             np.ascontiguousarray(modes.frequencies_hz, dtype=float), zeta, self._rail_arrays())
@@ -234,7 +235,7 @@ class Bridge:
 
     # ------------------------------------------------------------------ outputs
     def output_points(self, outputs: OutputSpec | Sequence[OutputSpec] | None = None,
-                      track: Track | None = None):
+                      track: Track | None = None) -> _core.OutputPoints:
         """The core output-point object for ``outputs`` (cached).
 
         Each item is a node-set name (all its nodes, vertical component), an x [m] on the

@@ -23,9 +23,12 @@ METHODS = ("newmark", "exact")
 
 def speed_to_m_s(speed_kmh: float | None, speed_m_s: float | None) -> float:
     """The speed in m/s from exactly one of ``speed_kmh`` [km/h] or ``speed_m_s`` [m/s]."""
-    if (speed_kmh is None) == (speed_m_s is None):
+    if speed_m_s is not None and speed_kmh is None:
+        v = float(speed_m_s)
+    elif speed_kmh is not None and speed_m_s is None:
+        v = float(speed_kmh) / 3.6
+    else:
         raise ValueError("give exactly one of speed_kmh [km/h] or speed_m_s [m/s]")
-    v = float(speed_m_s) if speed_m_s is not None else float(speed_kmh) / 3.6
     if not (np.isfinite(v) and v > 0):
         raise ValueError(f"speed must be finite and positive, got {speed_kmh if speed_m_s is None else speed_m_s}")
     return v

@@ -16,7 +16,7 @@ import numbers as _numbers
 import re
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import tomli_w
 
@@ -28,6 +28,23 @@ _DECODE_LINE_RE = re.compile(r"at line (\d+)")
 
 #: Marks a getter argument as not given: the key is then required.
 REQUIRED: Any = ...
+
+
+class Place(TypedDict):
+    """The ``table`` and ``[[table]]`` ``index`` of a value, passed to the checks as ``**place``."""
+
+    table: str
+    index: int | None
+
+
+class KeyPlace(Place):
+    """A :class:`Place` with the ``key`` of the value."""
+
+    key: str | None
+
+
+class _At(KeyPlace):
+    field: str | None
 
 
 class KeyLines:
@@ -157,7 +174,7 @@ class TomlFile:
         ``positive`` (> 0), ``non_negative`` (>= 0), ``above`` (> bound), ``minimum`` and
         ``maximum`` (inclusive) are range checks.
         """
-        where = {"key": key, "table": table, "index": index, "field": field}
+        where: _At = {"key": key, "table": table, "index": index, "field": field}
         if isinstance(value, bool) or not isinstance(value, _numbers.Real):
             raise self.error(f"must be a number, got {value!r}", **where)
         v = float(value)

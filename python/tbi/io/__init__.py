@@ -8,6 +8,7 @@ from __future__ import annotations
 import inspect
 import os
 from pathlib import Path
+from typing import Callable
 
 from tbi.errors import ModeFileError
 
@@ -82,9 +83,9 @@ def _missing_options(reader, options: dict) -> list[str]:
             and p.name not in options]
 
 
-def _importers() -> dict:
+def _importers() -> dict[str, Callable[..., ModeData]]:
     """Importers by format name (imported lazily: some need optional packages)."""
-    found = {}
+    found: dict[str, Callable[..., ModeData]] = {}
     try:
         from . import ansys
 

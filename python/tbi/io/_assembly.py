@@ -104,14 +104,14 @@ def axis_map(axes: AxesSpec) -> list[tuple[int, float]]:
     pairs: list[tuple[int, float]] = []
     for tok in tokens:
         tok = tok.strip().lower()
-        sign = -1.0 if tok.startswith("-") else 1.0
+        factor = -1.0 if tok.startswith("-") else 1.0
         letter = tok.lstrip("+-")
         if letter not in ("x", "y", "z"):
             raise ValueError(f"axes: {tok!r} is not one of x, y, z (optionally signed)")
-        pairs.append(("xyz".index(letter), sign))
+        pairs.append(("xyz".index(letter), factor))
     matrix = np.zeros((3, 3))
-    for row, (col, sign) in enumerate(pairs):
-        matrix[row, col] = sign
+    for row, (col, factor) in enumerate(pairs):
+        matrix[row, col] = factor
     if sorted(c for c, _ in pairs) != [0, 1, 2] or not np.isclose(np.linalg.det(matrix), 1.0):
         raise ValueError(f"axes: {axes!r} is not a proper rotation of x, y, z "
                          "(each axis once, determinant +1)")
@@ -249,7 +249,7 @@ def _ranges(numbers: np.ndarray) -> str:
     if not nums:
         return "none"
     parts, start, prev = [], nums[0], nums[0]
-    for n in nums[1:] + [None]:  # type: ignore[list-item]
+    for n in nums[1:] + [None]:
         if n is not None and n == prev + 1:
             prev = n
             continue
@@ -259,7 +259,7 @@ def _ranges(numbers: np.ndarray) -> str:
     return ", ".join(parts)
 
 
-def match_nodes(shape_ids: Sequence[int], shape_lines: Sequence[int | None], coord_ids: np.ndarray,
+def match_nodes(shape_ids: Sequence[int] | np.ndarray, shape_lines: Sequence[int | None], coord_ids: np.ndarray,
                 *, file: str, field: str = "node") -> np.ndarray:
     """Row of each shape node in the coordinate table.
 

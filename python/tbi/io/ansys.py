@@ -277,20 +277,20 @@ def _parse_prnsol(lines: list[str], file: str, listing: _Listing) -> None:
                                 f"{len(tokens) - 1} values", file=file, line=lineno,
                                 field="NODE " + " ".join(columns))
         nid = parse_int(tokens[0], file=file, line=lineno, field="NODE")
-        vals = {}
+        vals: dict[str, float] = {}
         for name, tok in zip(columns, tokens[1:]):
             v = parse_float(tok, file=file, line=lineno, field=name)
             if name in _DOF_COLUMNS:
                 vals[_DOF_COLUMNS[name]] = v
         block = listing.values[key]  # type: ignore[index]
         if nid in block:
-            first_line, prev = block[nid]
-            if set(prev) & set(vals):
+            first_line, earlier = block[nid]
+            if set(earlier) & set(vals):
                 # PRNSOL,U and PRNSOL,ROT of one session may share a file; the same DOF twice
                 # is a broken or duplicated listing
                 raise ModeFileError(f"substep {key[1]}: node {nid} listed twice (first at line "  # type: ignore[index]
                                     f"{first_line})", file=file, line=lineno, field="NODE")
-            block[nid] = (first_line, {**prev, **vals})
+            block[nid] = (first_line, {**earlier, **vals})
         else:
             block[nid] = (lineno, vals)
 

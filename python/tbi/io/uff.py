@@ -93,9 +93,10 @@ def read_uff(path: str | Path, *, units: str | UnitSystem,
         raise ModeFileError(f"not a readable UFF file ({exc})", file=file, field="dataset") from exc
     starts = _dataset_lines(uff, data)
 
-    node_ids = node_xyz = None
+    node_ids: np.ndarray | None = None
+    node_xyz: np.ndarray | None = None
     node_line = None
-    mode_sets: list[tuple[dict, int]] = []
+    mode_sets: list[tuple[dict, int | None]] = []
     for k, t in enumerate(types):
         if t not in (164, 2411, 15, 55):
             continue
@@ -113,7 +114,7 @@ def read_uff(path: str | Path, *, units: str | UnitSystem,
                                 file=file, line=line, field="dataset 15")
         elif t == 2411:
             ids, xyz = _nodes_2411(dset, file, line)
-            if node_ids is None:
+            if node_ids is None or node_xyz is None:
                 node_ids, node_xyz, node_line = ids, xyz, line
             else:
                 node_ids = np.concatenate([node_ids, ids])
@@ -124,7 +125,7 @@ def read_uff(path: str | Path, *, units: str | UnitSystem,
                             file, line, dset.get("analysis_type"))
                 continue
             mode_sets.append((dset, line))
-    if node_ids is None:
+    if node_ids is None or node_xyz is None:
         raise ModeFileError("no dataset 2411 (nodes)", file=file, field="dataset 2411")
     if len(np.unique(node_ids)) != node_ids.size:
         dup = node_ids[np.nonzero(np.bincount(np.unique(node_ids, return_inverse=True)[1]) > 1)[0][0]]
@@ -134,7 +135,11 @@ def read_uff(path: str | Path, *, units: str | UnitSystem,
         raise ModeFileError("no dataset 55 with normal modes (analysis type 2)", file=file,
                             field="dataset 55")
 
-    mode_numbers, freqs, masses, damping, freq_lines = [], [], [], [], []
+    mode_numbers: list[int] = []
+    freqs: list[float] = []
+    masses: list[float] = []
+    damping: list[float] = []
+    freq_lines: list[int | None] = []
     first_nodes: np.ndarray | None = None
     comps: tuple[str, ...] = ()
     values: list[np.ndarray] = []
@@ -151,7 +156,7 @@ def read_uff(path: str | Path, *, units: str | UnitSystem,
                                     line=line, field="node_nums")
             if cs != comps:
                 raise ModeFileError(f"mode {n} has data characteristic {len(cs)} DOF, mode "
-                                    f"{mode_numbers[0]} {len(comps)}", file=file, line=line + 7,
+                                    f"{mode_numbers[0]} {len(comps)}", file=file, line=None if line is None else line + 7,
                                     field="data_ch")
             order = {int(v): i for i, v in enumerate(nodes)}
             vals = vals[[order[int(v)] for v in first_nodes]]
@@ -336,6 +341,7 @@ def _mode_55(dset: dict, file: str, line: int | None, missing_modal_mass: str):
         raise ModeFileError(f"data type {int(dset['data_type'])}: complex modes are not supported",
                             file=file, line=at(7), field="data_type")
     data_ch = int(dset["data_ch"])
+    comps: tuple[str, ...]
     if data_ch == 2:
         comps = _TRANS
     elif data_ch == 3:

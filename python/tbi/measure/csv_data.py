@@ -97,12 +97,12 @@ def read_csv_channels(path: str | Path, columns: Sequence[str], fs_hz: float, *,
             raise InputError(f"{len(cells)} cells, the header has {len(header)}", file=str(path), line=lineno)
         for j, c in enumerate(want):
             values[r, j] = _cell(cells[c], path, lineno, header[c])
-        if times is not None:
+        if times is not None and t_idx is not None:
             t = _cell(cells[t_idx], path, lineno, header[t_idx])
             if math.isnan(t):
                 raise InputError("the time stamp is missing", file=str(path), line=lineno, field=header[t_idx])
             times[r] = t
-    if times is None:
+    if times is None or t_idx is None:
         return values, None
     return _place_on_grid(values, times, fs_hz, path, [ln for ln, _ in rows], header[t_idx]), float(times[0])
 

@@ -70,10 +70,11 @@ def load_passages(source: str | os.PathLike | Iterable[str | os.PathLike]) -> li
             raise InputError(f"unknown kind of file {path.suffix!r}: give a passage sidecar (.toml), an HDF5 "
                              "archive (.h5) or a folder", file=str(path))
     seen: dict[str, str] = {}
-    for p in passages:
-        if p.id in seen:
-            raise InputError(f"passage id {p.id!r} appears twice ({seen[p.id]} and {p.source})", file=p.source)
-        seen[p.id] = p.source
+    for passage in passages:
+        if passage.id in seen:
+            raise InputError(f"passage id {passage.id!r} appears twice ({seen[passage.id]} and {passage.source})",
+                             file=passage.source)
+        seen[passage.id] = passage.source
     passages.sort(key=lambda p: _natural_key(p.id))
     log.info("read %d passage(s)", len(passages))
     return passages

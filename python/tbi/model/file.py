@@ -296,7 +296,7 @@ def _modes(f: TomlFile, m: dict):
         raise f.error(f"import options not understood: {e}", None, "modes") from None
 
 
-def _catalogue_names() -> list[str]:
+def _catalogue_names() -> tuple[str, ...]:
     return tr.catalogue()
 
 
@@ -320,7 +320,7 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
     A mode-file model needs ``modes_file`` (the path to write in ``[modes] file``).
     """
     doc: dict = {"format": FORMAT, "name": model.name}
-    if model.is_fe:
+    if model.structure is not None:
         beam = model.structure.beam
         structure: dict = {"name": beam.name, "element_size": float(beam.element_size),
                            "min_elements_per_span": int(beam.min_elements_per_span),
@@ -337,7 +337,7 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
             raise ValueError("model_text: a mode-file model needs modes_file=")
         doc["modes"] = {"file": modes_file}
     z = model.damping
-    doc["dynamics"] = {"damping": [float(v) for v in z] if hasattr(z, "__len__") else float(z),
+    doc["dynamics"] = {"damping": float(z) if isinstance(z, float) else [float(v) for v in z],
                        "max_frequency_hz": float(model.max_frequency_hz)}
     doc["solver"] = {"method": model.method}
     if model.dt is not None:

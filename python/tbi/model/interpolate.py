@@ -33,7 +33,7 @@ class UniformCubic:
         inside = (s >= -1.0) & (s <= self.n)
         s = np.where(inside, s, 0.0)
         i = np.floor(s).astype(np.int64)
-        u = (s - i)[:, None] if self._y.ndim == 2 else s - i
+        u: np.ndarray = (s - i)[:, None] if self._y.ndim == 2 else s - i
         base = i + 2  # index of sample i in the padded array
         p0, p1, p2, p3 = (self._y[np.clip(base + d, 0, self._y.shape[0] - 1)] for d in (-1, 0, 1, 2))
         if self.order == 0:

@@ -77,8 +77,9 @@ class ModelResponse:
     frequencies_hz: np.ndarray
     damping: np.ndarray
     mode_labels: list[str]
-    gains: np.ndarray = None
-    delays_s: np.ndarray = None
+    # None gives ones and zeros; __post_init__ always stores arrays, which is the attributes' type.
+    gains: np.ndarray = None  # type: ignore[assignment]
+    delays_s: np.ndarray = None  # type: ignore[assignment]
     warnings: list = field(default_factory=list)
     _spline: Any = field(default=None, repr=False)
 
@@ -203,7 +204,8 @@ class Model:
         self.train_refs: dict[str, str] = {}  # name -> catalogue name or file, as in a model file
         self.dt = dt
         self.method = method
-        self.name = name or (structure.beam.name if structure is not None else (modes.source or "modes"))
+        self.name = name or (structure.beam.name if structure is not None
+                             else (modes.source if modes is not None else None) or "modes")
         self.effects: tuple[AppliedEffect, ...] = tuple(effects)
         self.ritz_springs = bool(ritz_springs)
         self.static_correction = bool(static_correction)
@@ -213,7 +215,7 @@ class Model:
 
     # ------------------------------------------------------------------ variants
     def _derive(self, **changes) -> "Model":
-        kw = dict(structure=self.structure, modes=self.base_modes, damping=self.damping,
+        kw: dict[str, Any] = dict(structure=self.structure, modes=self.base_modes, damping=self.damping,
                   max_frequency_hz=self.max_frequency_hz, trains=self.trains, dt=self.dt, method=self.method,
                   name=self.name, effects=self.effects, ritz_springs=self.ritz_springs,
                   static_correction=self.static_correction, track_irregularity=self.track_irregularity,
@@ -283,20 +285,29 @@ class Model:
 
     def en1990_cutoff_hz(self) -> float:
         """max(30 Hz, 1.5 f₁, f₃) of the base model (no effects): the comparison band's top."""
-        if self.structure is not None:
-            f = self._cache.get("modes", ("cutoff", self.structure), lambda: self.structure.beam.solve(n_modes=3))
+        structure = self.structure
+        if structure is not None:
+            f = self._cache.get("modes", ("cutoff", structure), lambda: structure.beam.solve(n_modes=3))
             return mode_cutoff_hz(f.frequencies_hz)
-        return mode_cutoff_hz(self.base_modes.frequencies_hz)
+        return mode_cutoff_hz(self._file_modes().frequencies_hz)
+
+    def _file_modes(self) -> ModeData:
+        """The mode data of a mode-file model (a model has either a structure or mode data)."""
+        if self.base_modes is None:
+            raise ValueError(f"model {self.name!r} is built from a structure and has no mode data of its own")
+        return self.base_modes
 
     def base_frequencies_hz(self) -> np.ndarray:
         """Natural frequencies [Hz] of the base model (no effects) up to :attr:`max_frequency_hz`."""
-        return self._solve(self.structure).frequencies_hz if self.structure is not None else \
-            self.base_modes.frequencies_hz[self.base_modes.frequencies_hz <= self.max_frequency_hz * (1 + 1e-12)]
+        if self.structure is not None:
+            return self._solve(self.structure).frequencies_hz
+        f = self._file_modes().frequencies_hz
+        return f[f <= self.max_frequency_hz * (1 + 1e-12)]
 
     def describe(self) -> str:
         kind = (f"beam FE model, {len(self.structure.beam.spans)} span(s), "
                 f"{self.structure.beam.total_length:g} m") if self.structure is not None \
-            else f"mode data ({self.base_modes.source or 'in memory'})"
+            else f"mode data ({self._file_modes().source or 'in memory'})"
         z = self.damping if np.ndim(self.damping) == 0 else f"{np.min(self.damping):.4g}..{np.max(self.damping):.4g}"
         lines = [f"model {self.name!r}: {kind}; damping {z}; modes up to {self.max_frequency_hz:.3g} Hz; "
                  f"method {self.method}"]
@@ -319,27 +330,31 @@ class Model:
         """Modes of ``structure``: exact for the base, Rayleigh–Ritz for spring variants of it."""
         def make():
             self._cache.solves += 1
-            if self.ritz_springs and self.structure is not None and structure != self.structure:
-                family = self._spring_family()
+            base = self.structure
+            if self.ritz_springs and base is not None and structure != base:
+                family = self._spring_family(base)
                 if family.accepts(structure):
                     return family.solve(structure)
             return structure.solve(max_frequency_hz=self.max_frequency_hz)
 
         return self._cache.get("modes", ("solve", structure, self.max_frequency_hz), make)
 
-    def _spring_family(self) -> SpringFamily:
+    def _spring_family(self, base: Structure) -> SpringFamily:
         def make():
-            n_kept = self._solve(self.structure).n_modes
-            return SpringFamily(self.structure, self.max_frequency_hz, n_basis=2 * n_kept + 4)
+            n_kept = self._solve(base).n_modes
+            return SpringFamily(base, self.max_frequency_hz, n_basis=2 * n_kept + 4)
 
-        return self._cache.get("modes", ("family", self.structure, self.max_frequency_hz), make)
+        return self._cache.get("modes", ("family", base, self.max_frequency_hz), make)
 
     def structure_for(self, passage: Passage) -> Structure | None:
         """The FE structure for ``passage`` after the structure-level effects (None: mode-file model)."""
         if self.structure is None:
             return None
+        return self._effects_on(self.structure, passage)
+
+    def _effects_on(self, structure: Structure, passage: Passage) -> Structure:
+        """``structure`` after the structure-level effects for ``passage``."""
         ctx = self._ctx(passage)
-        structure = self.structure
         for a in self._stage("modify_structure"):
             structure = a.effect.modify_structure(structure, a.params, ctx)
         return structure
@@ -348,11 +363,11 @@ class Model:
         """The mode data for ``passage`` after structure- and mode-level effects, and its cache key."""
         ctx = self._ctx(passage)
         if self.structure is not None:
-            structure = self.structure_for(passage)
+            structure = self._effects_on(self.structure, passage)
             modes = self._solve(structure)
             key: tuple = ("fe", structure)
         else:
-            modes = self.base_modes
+            modes = self._file_modes()
             key = ("file", id(self.base_modes))
         mode_effects = self._stage("modify_modes")
         if mode_effects:
@@ -512,7 +527,7 @@ class Model:
         sensors = [s for s in passage.sensors if unsimulated_reason(s) is None]
         if not sensors:
             return None
-        structure = self.structure_for(passage)
+        structure = self._effects_on(self.structure, passage)
         points = tuple((s.x_m, s.y_m) for s in sensors)
         static_effects = self._stage("modify_static")
         ctx = self._ctx(passage)

@@ -194,7 +194,8 @@ class SpringFamily:
     def solve(self, structure: Structure) -> ModeData:
         if not self.accepts(structure):
             raise ValueError("SpringFamily.solve: the structure differs in more than spring stiffnesses")
-        k, rigid = [], []
+        k: list[float] = []
+        rigid: list[bool] = []
         for s, dofs in zip(structure.beam.supports, self.support_dofs):
             kz = float(s.kz)
             for _ in dofs:
@@ -205,12 +206,12 @@ class SpringFamily:
             js = by_joint.get(j, JointSpring(j))
             k += [js.k_rot, js.k_vert]
             rigid += [False, False]
-        k, rigid = np.asarray(k), np.asarray(rigid)
-        kr = self.k0_r + (self.b.T * k) @ self.b
+        k_all, rigid_all = np.asarray(k), np.asarray(rigid)
+        kr = self.k0_r + (self.b.T * k_all) @ self.b
         mr = self.m_r
         # Rigid supports: exact constraints b·x = 0 on the Ritz coordinates (a penalty would ruin the
         # conditioning), i.e. the problem on the null space of those rows.
-        basis = sla.null_space(self.b[rigid]) if rigid.any() else np.eye(kr.shape[0])
+        basis = sla.null_space(self.b[rigid_all]) if rigid_all.any() else np.eye(kr.shape[0])
         kr = basis.T @ kr @ basis
         mr = basis.T @ mr @ basis
         lam, q = sla.eigh((kr + kr.T) / 2, (mr + mr.T) / 2)

@@ -112,7 +112,7 @@ class SweepConfig:
         catalogue, VBI data files) for "vbi"."""
         from .. import trains as tr
 
-        out = []
+        out: list[tr.AxleTrain | tr.VbiTrain] = []
         catalogue = tr.catalogue()
         for pattern in self.train_names:
             matches = [n for n in catalogue if fnmatch.fnmatch(n.upper(), pattern.upper())]

@@ -13,7 +13,7 @@ import hashlib
 import logging
 from collections import OrderedDict
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
@@ -161,7 +161,7 @@ class CompiledJob:
 
     job: TlmJob
     bridge: Bridge
-    points: object
+    points: _core.OutputPoints
     train_args: list
     sos: np.ndarray | None
     lowpass_hz: float | None
@@ -178,7 +178,7 @@ class CompiledJob:
         return list(self.points.labels)
 
 
-def compile_bridge(job) -> tuple[Bridge, object, np.ndarray | None, float | None]:
+def compile_bridge(job) -> tuple[Bridge, _core.OutputPoints, np.ndarray | None, float | None]:
     """The bridge, output points and low-pass sections (and cut-off [Hz]) of a job (anything
     with modes, damping, mode_index, use_rotations, outputs, track and solver)."""
     m = job.modes.n_modes
@@ -200,7 +200,28 @@ def compile_bridge(job) -> tuple[Bridge, object, np.ndarray | None, float | None
     return bridge, points, sos, cutoff
 
 
-def run_runs(compiled: CompiledJob, runs: Sequence[tuple[int, float]], on_record: RecordCallback, *,
+class _HasSolver(Protocol):
+    @property
+    def solver(self) -> SolverOptions: ...
+
+
+class CompiledFleet(Protocol):
+    """What the moving-load kernel needs of a compiled job: a :class:`CompiledJob`, or a VBI job's
+    compiled form with its trains' static axle loads (the quasi-static deflection and code rules)."""
+
+    @property
+    def job(self) -> _HasSolver: ...
+    @property
+    def bridge(self) -> Bridge: ...
+    @property
+    def points(self) -> _core.OutputPoints: ...
+    @property
+    def train_args(self) -> list: ...
+    @property
+    def sos(self) -> np.ndarray | None: ...
+
+
+def run_runs(compiled: CompiledFleet, runs: Sequence[tuple[int, float]], on_record: RecordCallback, *,
              n_threads: int | None = None) -> dict:
     """Runs (train index, speed [km/h]) in parallel in the core; ``on_record`` is called in this
     thread for each finished run, in completion order.
@@ -221,7 +242,7 @@ def run_runs(compiled: CompiledJob, runs: Sequence[tuple[int, float]], on_record
         lowpass_sos=compiled.sos, n_threads=n_threads, on_record=on_record)
 
 
-def static_peaks(compiled: CompiledJob, train_index: int) -> np.ndarray:
+def static_peaks(compiled: CompiledFleet, train_index: int) -> np.ndarray:
     """(n_points,) peak quasi-static deflection of a train [m], the train stepped over the bridge
     by :data:`STATIC_STEP_M`."""
     return _core.quasi_static_peaks(compiled.bridge._core, compiled.points, train=compiled.train_args[train_index],

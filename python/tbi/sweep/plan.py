@@ -6,9 +6,10 @@ from __future__ import annotations
 import hashlib
 import re
 from dataclasses import dataclass
+from typing import Sequence
 
-from .engine import TlmJob, feed
-from .vbi_job import VbiJob
+from .engine import TlmJob, TrainSpec, feed
+from .vbi_job import VbiJob, VbiTrainSpec
 
 
 @dataclass(frozen=True)
@@ -46,7 +47,8 @@ class SweepPlan:
     def runs(self) -> list[RunKey]:
         out = []
         for name, job in self.jobs.items():
-            for i, t in enumerate(job.trains):
+            trains: Sequence[TrainSpec | VbiTrainSpec] = job.trains
+            for i, t in enumerate(trains):
                 for v in self.speeds_kmh:
                     for r in range(self.realisations):
                         out.append(RunKey(name, i, t.name, float(v), r))

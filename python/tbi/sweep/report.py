@@ -72,8 +72,9 @@ def verdict_row(name: str, sweep, check: dict) -> dict:
         row.update(comfort_verdict=comfort["verdict"], comfort_required=comfort["required_level"],
                    comfort_level=comfort["level"], max_car_body_acceleration_m_s2=cg["max_car_body_acceleration_m_s2"],
                    comfort_train=cg["train"], comfort_speed_kmh=cg["speed_kmh"],
-                   comfort_max_passing_vlim_kmh=comfort["max_passing_vlim_kmh"],
-                   max_wheel_unloading=unloading["max_wheel_unloading"], unloading_train=unloading["train"],
+                   comfort_max_passing_vlim_kmh=comfort["max_passing_vlim_kmh"])
+    if unloading is not None:
+        row.update(max_wheel_unloading=unloading["max_wheel_unloading"], unloading_train=unloading["train"],
                    unloading_speed_kmh=unloading["speed_kmh"], unloading_grade=unloading["grade"])
     return row
 

@@ -12,7 +12,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -20,11 +20,11 @@ from .. import _core
 from ..bridge import Track
 from ..indices import comfort_level, unloading_verdict
 from .config import SweepConfig, load_sweep_config
-from .engine import TlmJob, run_runs, static_peaks
+from .engine import TlmJob, TrainSpec, run_runs, static_peaks
 from .plan import RunKey, SweepPlan
 from .result import SpeedSweep, realisation_statistics
 from .store import MemoryStore, RecordStore
-from .vbi_job import VbiJob
+from .vbi_job import VbiJob, VbiTrainSpec
 
 log = logging.getLogger(__name__)
 
@@ -49,7 +49,7 @@ def make_plan(cfg: SweepConfig, bridges: dict | None = None) -> SweepPlan:
     """Bridges and fleet of a configuration as jobs, one per bridge (``bridges``: those already
     loaded, by name)."""
     trains = cfg.trains()
-    jobs = {}
+    jobs: dict[str, TlmJob | VbiJob] = {}
     for src in cfg.bridges:
         bridge = bridges[src.name] if bridges and src.name in bridges else src.load()
         track = Track(*cfg.track_rails) if cfg.track_rails else bridge.default_track()
@@ -157,7 +157,8 @@ def run_sweep(config: SweepConfig | str | os.PathLike, out: str | os.PathLike | 
     bar = _Progress(len(keys), len(done), progress)
 
     def store_record(key: RunKey, *result) -> None:
-        rec = record_of(key, *result[:4], cfg.model, *result[4:])
+        acc, disp, n_steps, t_exit, *vehicle = result
+        rec = record_of(key, acc, disp, n_steps, t_exit, cfg.model, *vehicle)
         records.add(key, rec)
         outcome.runs_computed += 1
         bar.update()
@@ -219,7 +220,8 @@ def run_in_memory(plan: SweepPlan, *, threads: int | None = None, progress: Call
     count = [0]
 
     def store_record(key: RunKey, *result) -> None:
-        records.add(key, record_of(key, *result[:4], plan.model, *result[4:]))
+        acc, disp, n_steps, t_exit, *vehicle = result
+        records.add(key, record_of(key, acc, disp, n_steps, t_exit, plan.model, *vehicle))
         count[0] += 1
         if progress:
             progress(count[0], len(keys))
@@ -241,14 +243,16 @@ def assemble(plan: SweepPlan, name: str, read: Callable[[RunKey], dict], *, stat
     acc = np.empty((n_t, n_v, n_r, n_p))
     disp = np.empty_like(acc)
     vbi = isinstance(job, VbiJob)
-    # Per run, the train's peaks: max over its car bodies, max over its wheels.
-    body = np.empty((n_t, n_v, n_r)) if vbi else None
-    unloading = np.empty((n_t, n_v, n_r)) if vbi else None
-    runs = [[[None] * n_r for _ in range(n_v)] for _ in range(n_t)]
-    for i, t in enumerate(job.trains):
+    # Per run, the train's peaks (VBI only): max over its car bodies, max over its wheels.
+    body = np.empty((n_t, n_v, n_r))
+    unloading = np.empty((n_t, n_v, n_r))
+    runs: list[list[list[dict]]] = [[[] for _ in range(n_v)] for _ in range(n_t)]
+    trains: Sequence[TrainSpec | VbiTrainSpec] = job.trains
+    for i, t in enumerate(trains):
         for j, v in enumerate(plan.speeds_kmh):
             for r in range(n_r):
-                runs[i][j][r] = rec = read(RunKey(name, i, t.name, float(v), r))
+                rec = read(RunKey(name, i, t.name, float(v), r))
+                runs[i][j].append(rec)
                 acc[i, j, r] = rec["max_acceleration_m_s2"]
                 disp[i, j, r] = rec["max_displacement_m"]
                 if vbi:
@@ -256,7 +260,7 @@ def assemble(plan: SweepPlan, name: str, read: Callable[[RunKey], dict], *, stat
                     unloading[i, j, r] = max(rec["max_wheel_unloading"])
     stat_a = realisation_statistics(acc)[statistic]
     stat_d = realisation_statistics(disp)[statistic]
-    samples = {"max_acceleration": acc, "max_displacement": disp}
+    samples: dict[str, np.ndarray] = {"max_acceleration": acc, "max_displacement": disp}
     vehicle = None
     if vbi:
         samples.update(max_car_body_acceleration=body, max_wheel_unloading=unloading)
@@ -272,9 +276,9 @@ def assemble(plan: SweepPlan, name: str, read: Callable[[RunKey], dict], *, stat
             "bridge_source": bridge_source, "tbi_core": _core.__version__}
     if job.solver.method == "newmark":
         meta["newmark_gamma_beta"] = [job.solver.gamma, job.solver.beta]
-    if vbi:
+    if isinstance(job, VbiJob):
         meta.update(irregularity=None if job.irregularity is None else job.irregularity.describe(),
-                    irregularity_seeds=job.seeds(), half_gauge_m=compiled.half_gauge_m)
+                    irregularity_seeds=job.seeds(), half_gauge_m=job.compile().half_gauge_m)
         if n_r == 1:
             meta["vehicle"] = vehicle_indices([[runs[i][j][0] for j in range(n_v)] for i in range(n_t)])
     return SpeedSweep(train_names=[t.name for t in job.trains], speeds_kmh=np.asarray(plan.speeds_kmh),

@@ -77,11 +77,13 @@ class VbiTrainSpec:
                          f"(tbi.trains.load_vbi_train) or a VbiTrainSpec.from_matrices(...), got one from "
                          f"{source or 'nowhere'!r}")
 
-    def build(self):
+    def build(self) -> VbiTrain:
         if self.catalogue is not None:
             return VbiTrain.from_catalogue(self.catalogue)
         if self.matrices is not None:
             return VbiTrain.from_matrices(self.name, **self.matrices)
+        if self.toml is None:
+            raise ValueError(f"VBI train {self.name!r}: give a catalogue name, a data file's text or matrices")
         return VbiTrain.from_toml(self.toml, file=self.origin or "<string>", name=self.pick)
 
     def coach_length_m(self) -> float | None:
@@ -147,9 +149,9 @@ class VbiJob:
 
     def realisation(self, r: int) -> Irregularity | None:
         """The :class:`Irregularity` of realisation ``r`` (as :func:`tbi.simulate` takes it)."""
-        if self.irregularity is None or self.irregularity.file is not None:
-            return self.irregularity
-        return dataclasses.replace(self.irregularity, seed=int(self.irregularity.seed) + r)
+        if self.irregularity is None:
+            return None
+        return _realised(self.irregularity, r)
 
     def digest(self) -> str:
         """SHA-256 of everything that determines the records (not the name): the trains by
@@ -185,6 +187,13 @@ class VbiJob:
         return run_vbi_runs(self.compile(), runs, on_record, n_threads=n_threads, sperling=sperling)
 
 
+def _realised(irregularity: Irregularity, r: int) -> Irregularity:
+    """Realisation ``r`` of a spectral irregularity (seed + r); a measured one is its only realisation."""
+    if irregularity.file is not None:
+        return irregularity
+    return dataclasses.replace(irregularity, seed=int(irregularity.seed) + r)
+
+
 @dataclass
 class CompiledVbiJob:
     """A VBI job's bridge, output points, core trains, irregularity profiles (per train and
@@ -195,7 +204,7 @@ class CompiledVbiJob:
 
     job: VbiJob
     bridge: Bridge
-    points: object
+    points: _core.OutputPoints
     trains: list
     core_trains: list
     profiles: list
@@ -215,7 +224,8 @@ class CompiledVbiJob:
             profiles = [_core.IrregularityProfile.zero()]
         else:
             s = job.solver
-            profiles = [job.realisation(r).profile(*profile_range(bridge, t, track, job.max_speed_kmh / 3.6,
+            irregularity = job.irregularity
+            profiles = [_realised(irregularity, r).profile(*profile_range(bridge, t, track, job.max_speed_kmh / 3.6,
                                                                    s.tail_s, s.x_start))
                         for t in trains for r in range(job.realisations)]
         train_args = [moving_load_args(t.name, t.axle_positions_m, t.axle_loads_n, track, t.rail_share)

@@ -9,12 +9,16 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Literal, overload
 
 from .axle_train import AxleTrain
 from .data_files import read_data_file
 from .hslm import hslm_a
 from .models import check_model
 from .train_file import parse_train
+
+if TYPE_CHECKING:
+    from .vbi_train import VbiTrain
 
 
 @functools.lru_cache(maxsize=None)
@@ -65,8 +69,8 @@ def metro_type_a(*, model: str = "tlm"):
     return _packaged_train("metro_type_a.toml")
 
 
-def _builders() -> dict[str, Callable[..., AxleTrain]]:
-    builders: dict[str, Callable[..., AxleTrain]] = {
+def _builders() -> dict[str, Callable[..., AxleTrain | VbiTrain]]:
+    builders: dict[str, Callable[..., AxleTrain | VbiTrain]] = {
         f"HSLM-A{n}": functools.partial(hslm_a, n) for n in range(1, 11)}
     builders["RENFE-S100"] = renfe_s100
     builders["RENFE-S102"] = renfe_s102
@@ -79,7 +83,13 @@ def catalogue() -> tuple[str, ...]:
     return tuple(_builders())
 
 
-def get(name: str, *, model: str = "tlm") -> AxleTrain:
+@overload
+def get(name: str, *, model: Literal["tlm"] = "tlm") -> AxleTrain: ...
+@overload
+def get(name: str, *, model: Literal["vbi"]) -> VbiTrain: ...
+@overload
+def get(name: str, *, model: str) -> AxleTrain | VbiTrain: ...
+def get(name: str, *, model: str = "tlm") -> AxleTrain | VbiTrain:
     """The shipped train called ``name`` (case-insensitive, e.g. ``"hslm-a7"``).
 
     Raises

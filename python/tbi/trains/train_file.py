@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._files.toml import TomlFile, dumps
+from .._files.toml import Place, TomlFile, dumps
 from ..errors import TrainFileError
 from .axle_train import EQUAL_RAIL_SHARE, AxleTrain, find_axle_problem
 
@@ -107,7 +107,7 @@ def _car_tables_form(reader: TomlFile, doc: dict, gravity_m_s2: float,
     n_cars = 0
     for i, car in enumerate(reader.tables(doc, "car", non_empty=True)):
         prefix = f"car[{i}]."
-        where = {"table": "car", "index": i}
+        where: Place = {"table": "car", "index": i}
         reader.check_keys(car, _CAR_KEYS, prefix=prefix, **where)
         for key in ("length_m", "axle_positions_m"):
             if key not in car:

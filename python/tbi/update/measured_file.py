@@ -30,11 +30,11 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
-from .._files.toml import TomlFile, dumps
+from .._files.toml import KeyPlace, Place, TomlFile, dumps
 from ..errors import InputError, ModeFileError
 from .measured import MeasuredModes, Sensor
 
@@ -108,10 +108,11 @@ def _sensors(doc: TomlFile) -> list[Sensor]:
     tables = doc.tables(doc.data, "sensor")
     if not tables:
         raise doc.error("no [[sensor]] tables: the sensor positions are required", field="sensor")
-    sensors, seen = [], {}
+    sensors: list[Sensor] = []
+    seen: dict[str, int] = {}
     for i, t in enumerate(tables):
         doc.check_keys(t, _SENSOR_KEYS, table="sensor", index=i, prefix=f"sensor[{i}].")
-        kw = dict(table="sensor", index=i)
+        kw = Place(table="sensor", index=i)
         if "name" not in t or "x" not in t:
             missing = "name" if "name" not in t else "x"
             raise doc.error("missing", field=f"sensor[{i}].{missing}", **kw)
@@ -132,9 +133,9 @@ def _toml_modes(doc: TomlFile, sensors: list[Sensor]) -> dict:
         raise doc.error("no [[mode]] tables", key="mode", field="mode")
     names = [s.name for s in sensors]
     freqs, shapes, labels = [], [], []
-    optional = {k: [] for k in _OPTIONAL_PER_MODE}
+    optional: dict[str, list[float]] = {k: [] for k in _OPTIONAL_PER_MODE}
     for j, t in enumerate(tables):
-        kw = dict(table="mode", index=j)
+        kw = Place(table="mode", index=j)
         doc.check_keys(t, _MODE_KEYS, prefix=f"mode[{j}].", **kw)
         for required in ("frequency_hz", "shape"):
             if required not in t:
@@ -153,7 +154,7 @@ def _toml_modes(doc: TomlFile, sensors: list[Sensor]) -> dict:
 
 
 def _shape(doc: TomlFile, value, names: list[str], j: int) -> np.ndarray:
-    kw = dict(table="mode", index=j, key="shape")
+    kw = KeyPlace(table="mode", index=j, key="shape")
     fld = f"mode[{j}].shape"
     row = np.full(len(names), math.nan)
     if isinstance(value, dict):
@@ -172,7 +173,7 @@ def _shape(doc: TomlFile, value, names: list[str], j: int) -> np.ndarray:
     return row
 
 
-def _shape_value(doc: TomlFile, v, fld: str, kw: dict) -> float:
+def _shape_value(doc: TomlFile, v: Any, fld: str, kw: KeyPlace) -> float:
     if isinstance(v, float) and math.isnan(v):
         return math.nan  # not measured
     return doc.number(v, field=fld, **kw)
@@ -204,7 +205,10 @@ def _csv_modes(path: Path, sensors: list[Sensor]) -> dict:
     sensor_cols = [(names.index(h), c) for c, h in enumerate(header) if h in names]
     if len(sensor_cols) < 2:
         raise ModeFileError("need at least 2 sensor columns", file=file, line=header_line, field="header")
-    freqs, shapes, labels, damping = [], [], [], []
+    freqs: list[float] = []
+    shapes: list[np.ndarray] = []
+    labels: list[str] = []
+    damping: list[float] = []
     for line, r in rows[1:]:
         if len(r) != len(header):
             raise ModeFileError(f"{len(r)} cells, the header has {len(header)}", file=file, line=line,

@@ -63,7 +63,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .._files.toml import TomlFile, dumps
+from .._files.toml import Place, TomlFile, dumps
 from ..errors import InputError
 from ..fe import BeamModel, OutputPoint, PointMass, Span, Support, Track
 from .settings import UpdateSettings
@@ -118,12 +118,12 @@ def _items(doc: TomlFile, table: str) -> tuple:
     cls, required, optional = _ITEMS[table]
     items = []
     for i, t in enumerate(doc.tables(doc.data, table)):
-        where = dict(table=table, index=i)
+        where = Place(table=table, index=i)
         doc.check_keys(t, required + optional, prefix=f"{table}[{i}].", **where)
         for key in required:
             if key not in t:
                 raise doc.error("missing", field=f"{table}[{i}].{key}", **where)
-        kwargs = {}
+        kwargs: dict[str, Any] = {}
         for key, value in t.items():
             fld = f"{table}[{i}].{key}"
             if key == "name":
@@ -202,7 +202,7 @@ def _modes(doc: TomlFile) -> dict:
 def _variables(doc: TomlFile) -> tuple[Variable, ...]:
     out = []
     for i, t in enumerate(doc.tables(doc.data, "variable")):
-        where = dict(table="variable", index=i)
+        where = Place(table="variable", index=i)
         prefix = f"variable[{i}]."
         doc.check_keys(t, _VARIABLE_KEYS, prefix=prefix, **where)
         if ("parameter" in t) == ("parameters" in t):
@@ -227,9 +227,9 @@ def _variables(doc: TomlFile) -> tuple[Variable, ...]:
         try:
             out.append(Variable(**kwargs))
         except InputError as exc:
-            key = (exc.field or "").rsplit(".", 1)[-1]
-            key = key if key in _VARIABLE_KEYS else None
-            raise doc.error(exc.reason, key=key, field=prefix + (key or "parameter"), **where) from None
+            last = (exc.field or "").rsplit(".", 1)[-1]
+            known = last if last in _VARIABLE_KEYS else None
+            raise doc.error(exc.reason, key=known, field=prefix + (known or "parameter"), **where) from None
     return tuple(out)
 
 
