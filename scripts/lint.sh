@@ -26,19 +26,6 @@ gate() {
   fi
 }
 
-# report NAME DESCRIPTION COMMAND...: a check that is not yet a gate. It runs and prints its
-# last line (the count of findings) but does not fail the script; it becomes a gate (`gate`)
-# once its findings are fixed (CONTRIBUTING.md, "Gates not yet enforced").
-report() {
-  local name=$1 what=$2
-  shift 2
-  if "$@" >"$log" 2>&1; then
-    echo "lint: ok   $name: $what"
-  else
-    echo "lint: TODO $name: $what — not yet enforced: $(tail -n 1 "$log")"
-  fi
-}
-
 no_pyo3_in_core() {
   # Every edge kind (normal, build, dev): the core must build and test without Python.
   local tree
@@ -59,13 +46,14 @@ gate core-deps "cargo tree -p tbi-core (all edges) has no pyo3" \
   no_pyo3_in_core
 gate ruff "ruff check python tests (rules in pyproject.toml [tool.ruff.lint])" \
   ruff check --quiet python tests
-report mypy "mypy on the tbi package (pyproject.toml [tool.mypy])" \
+gate mypy "mypy on the tbi package: defaults + check_untyped_defs, strict_equality, no_implicit_reexport (pyproject.toml [tool.mypy])" \
   python3 -m mypy
 gate stubtest-core "mypy.stubtest tbi._core: python/tbi/_core.pyi against the compiled binding" \
   python3 -m mypy.stubtest tbi._core
 # The whole package: its annotations against the runtime objects. stubtest refuses to run while
-# mypy reports errors. The allow-list holds only what cannot match (lru_cache wrappers).
-report stubtest-package "mypy.stubtest tbi: every module's annotations against the runtime" \
+# mypy reports errors. The allow-list holds only what cannot match (lru_cache wrappers, Literal
+# aliases).
+gate stubtest-package "mypy.stubtest tbi: every module's annotations against the runtime" \
   python3 -m mypy.stubtest tbi --mypy-config-file pyproject.toml --allowlist scripts/stubtest-allowlist.txt
 if grep -q '^\[tool\.importlinter\]' pyproject.toml || [ -f .importlinter ]; then
   gate import-linter "lint-imports: the import-layer contracts of pyproject.toml [tool.importlinter]" \

@@ -9,6 +9,7 @@ import logging
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -46,6 +47,7 @@ def cmd_run(args) -> int:
     from .scenario import load_scenario
     from .simulate import simulate
     from .sweep.runner import make_plan, run_sweep
+    from .sweep.vbi_job import VbiJob
 
     sc = load_scenario(args.scenario)
     if sc.inventory:
@@ -80,13 +82,13 @@ def cmd_run(args) -> int:
     limit = sc.limit()
     check = outcome.checks[source.name]
     f = bridge.frequencies_hz
-    resonances = {}
+    resonances: dict[str, list[float]] = {}
     for t in job.trains:
         D = _coach_length(t)
         if D:
             resonances.setdefault(f"v=f1·{D:g}/j", codes.resonance_speeds_kmh(float(f[0]), D))
 
-    summary = {
+    summary: dict[str, Any] = {
         "tbi_version": _version(),
         "scenario": str(sc.path),
         "title": sc.title,
@@ -128,9 +130,9 @@ def cmd_run(args) -> int:
     plot.envelope(sweep, files["plot"], limit_m_s2=limit, title=sc.title, resonances_kmh=resonances,
                   overwrite=args.overwrite)
     if "history" in files:
-        opts = dict(dt=solver.dt, method=solver.method, tail_s=solver.tail_s, gamma=solver.gamma, beta=solver.beta,
+        opts: dict[str, Any] = dict(dt=solver.dt, method=solver.method, tail_s=solver.tail_s, gamma=solver.gamma, beta=solver.beta,
                     lowpass_hz=solver.lowpass_hz, x_start=solver.x_start, track=job.track)
-        if sc.model == "vbi":
+        if isinstance(job, VbiJob):
             opts.update(model="vbi", irregularity=job.realisation(0), half_gauge_m=sc.half_gauge_m)
         r = simulate(bridge, sc.trains()[0], speed_kmh=float(sc.speeds_kmh[0]), outputs=sc.points or None, **opts)
         r.to_npz(files["history"], overwrite=args.overwrite)

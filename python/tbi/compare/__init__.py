@@ -6,7 +6,8 @@
 >>> print(cmp.report())                                           # doctest: +SKIP
 """
 
-from ..model.model import AppliedEffect, Model, ModelResponse
+from ..model.effect import AppliedEffect
+from ..model.model import Model, ModelResponse
 from ..model.structure import JointSpring, Structure
 from .align import PassageFit
 from .compare import Comparison, Dataset, compare, error_of, evaluate, prepare_dataset

@@ -15,6 +15,7 @@ scalar search, re-simulating at each trial speed and re-fitting τ (:func:`fit_s
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import signal as sg
@@ -22,6 +23,9 @@ from scipy.interpolate import make_interp_spline
 from scipy.optimize import minimize_scalar
 
 from .processing import PreparedPassage, Processing
+
+if TYPE_CHECKING:
+    from ..model.model import ModelResponse
 
 #: Gauss–Newton iterations of the entry-time refinement, and the step [s] that ends them.
 REFINE_ITERATIONS = 6
@@ -44,7 +48,7 @@ class PassageFit:
     """
 
     prepared: PreparedPassage
-    response: object
+    response: ModelResponse
     tau: float
     speed_factor: float
     model: np.ndarray

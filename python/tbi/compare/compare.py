@@ -121,7 +121,7 @@ class Comparison:
     fits: list[PassageFit]
     metrics: list[ChannelMetrics]
     elapsed_s: float = 0.0
-    _localisation: object = field(default=None, repr=False)
+    _localisation: Localisation | None = field(default=None, repr=False)
 
     # ------------------------------------------------------------------ pooled numbers
     @property

@@ -125,7 +125,7 @@ def gather(cmp) -> Evidence:
                                       for f in fits]) > 1.0 else None
     f, pm = _pooled_spectrum(fits, "measured", window, proc, nfft)
     _, ps = _pooled_spectrum(fits, "model", window, proc, nfft)
-    distinct = []
+    distinct: list[tuple[float, str]] = []
     for fm, lab in modes:
         if distinct and abs(fm / distinct[-1][0] - 1) < REPEATED:
             continue
@@ -238,7 +238,7 @@ def gather(cmp) -> Evidence:
                 ratios.append(1.0 / v)
                 speeds.append(m.speed_kmh)
         if ratios:
-            r = float(np.exp(np.mean(np.log(ratios))))
+            mean_ratio = float(np.exp(np.mean(np.log(ratios))))
             slope = float(np.polyfit(np.asarray(speeds) / 100.0, np.log(ratios), 1)[0]) if len(set(speeds)) > 2 else None
-            ev.high_band_ratio = (r, slope)
+            ev.high_band_ratio = (mean_ratio, slope)
     return ev

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
+import numpy.typing as npt
 
 from .evidence import Evidence, gather
 from .metrics import WINDOW_NAMES, window_masks
@@ -30,7 +31,7 @@ RESONANCE_LEVEL = 0.5
 WAVELENGTHS_M = (5.0, 40.0)
 
 
-def excitation_spectrum(train, wavelengths_m: np.ndarray) -> np.ndarray:
+def excitation_spectrum(train, wavelengths_m: npt.ArrayLike) -> np.ndarray:
     """G(λ) = |Σ P_k exp(−2πi x_k/λ)| / Σ P_k of a train (axle positions x_k, loads P_k)."""
     x = np.asarray(train.axle_positions_m, float)
     p = np.asarray(train.axle_loads_n, float)
@@ -118,9 +119,9 @@ def localise(cmp, evidence: Callable[[Any], Evidence] = gather) -> Localisation:
         if p["explained"]:
             loc.words.append(f"  residual peak at {p['frequency_hz']:.3g} Hz, at the model mode {p['nearest_mode']}")
         else:
-            near = f" (nearest model mode {p['nearest_mode']})" if p["nearest_mode"] else ""
+            nearest = f" (nearest model mode {p['nearest_mode']})" if p["nearest_mode"] else ""
             loc.words.append(f"  unexplained residual peak at {p['frequency_hz']:.3g} Hz: no model mode within "
-                             f"5 %{near}")
+                             f"5 %{nearest}")
     for pr in ev.peak_ratios[:4]:
         if abs(pr["ratio"] - 1) > 0.005:
             loc.words.append(f"  measured peak at {pr['measured_hz']:.4g} Hz vs model mode {pr['model_hz']:.4g} Hz "
@@ -153,16 +154,16 @@ def localise(cmp, evidence: Callable[[Any], Evidence] = gather) -> Localisation:
     f1 = float(np.min(fits[0].response.frequencies_hz))
     lam = np.linspace(*WAVELENGTHS_M, 1000)
     per_passage = cmp.error_by("passage")
-    trains_seen = {}
+    trains_seen: dict[str, Any] = {}
     for fit in fits:
         p = fit.passage
         train = cmp.model.train_for(p)
-        g = excitation_spectrum(train, lam)
+        spectrum = excitation_spectrum(train, lam)
         v = fit.response.speed_m_s
-        level = float(excitation_spectrum(train, [v / f1])[0] / g.max())
-        near = level >= RESONANCE_LEVEL
+        level = float(excitation_spectrum(train, [v / f1])[0] / spectrum.max())
         loc.speeds.append({"passage": p.id, "train": p.train.name, "speed_kmh": 3.6 * v,
-                           "error_to_noise": per_passage.get(p.id), "excitation_level": level, "near_resonance": near})
+                           "error_to_noise": per_passage.get(p.id), "excitation_level": level,
+                           "near_resonance": level >= RESONANCE_LEVEL})
         trains_seen[p.train.name] = train
     loc.resonances = {name: resonance_speeds_kmh(t, f1) for name, t in trains_seen.items()}
     near = [s["error_to_noise"] for s in loc.speeds if s["near_resonance"] and s["error_to_noise"] is not None]

@@ -68,7 +68,7 @@ class ChannelMetrics:
 
     @property
     def max_acc_error(self) -> float | None:
-        if self.max_acc_measured is None or not self.max_acc_measured > 0:
+        if self.max_acc_measured is None or self.max_acc_model is None or not self.max_acc_measured > 0:
             return None
         return (self.max_acc_model - self.max_acc_measured) / self.max_acc_measured
 

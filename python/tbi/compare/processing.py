@@ -251,19 +251,20 @@ def noise_floor(prepared: list[PreparedPassage]) -> tuple[dict[str, float], dict
     -------
     (sensor id -> σ, sensor id -> how it was estimated)
     """
-    sums: dict[str, list[float]] = {}
+    sums: dict[str, list[float]] = {}  # sensor id -> [sum of squares, samples]
     for pp in prepared:
         for k, sid in enumerate(pp.sensor_ids):
-            if np.isfinite(pp.noise_rms[k]):
+            if np.isfinite(pp.noise_rms[k]) and pp.noise_window is not None:
                 i0, i1 = pp.noise_window
                 m = int(pp.valid[i0:i1, k].sum())
                 sums.setdefault(sid, [0.0, 0])
                 sums[sid][0] += pp.noise_rms[k] ** 2 * m
                 sums[sid][1] += m
-    sigma, how = {}, {}
-    for sid, (s, m) in sums.items():
-        sigma[sid] = float(np.sqrt(s / m))
-        how[sid] = f"rms before the train arrives, {m} samples from {sum(sid in p.sensor_ids for p in prepared)} passages"
+    sigma: dict[str, float] = {}
+    how: dict[str, str] = {}
+    for sid, (s, n) in sums.items():
+        sigma[sid] = float(np.sqrt(s / n))
+        how[sid] = f"rms before the train arrives, {int(n)} samples from {sum(sid in p.sensor_ids for p in prepared)} passages"
     for pp in prepared:
         for k, sid in enumerate(pp.sensor_ids):
             if sid in sigma:

@@ -61,7 +61,7 @@ def text_report(cmp) -> str:
              + ", ".join(f"{s} {v:.3g}" for s, v in cmp.data.sigma.items()),
              f"error: {cmp.error:.3g} × noise floor, NRMSE {100 * cmp.nrmse:.3g} %", ""]
     lines.append("passage  train          speed km/h  entry offset ms  speed factor  error/noise  worst sensor")
-    per = {}
+    per: dict[str, list] = {}
     for m in cmp.metrics:
         per.setdefault(m.passage, []).append(m)
     errs = cmp.error_by("passage")

@@ -130,7 +130,7 @@ class Round:
         """Fitted candidates by held-out gain (best first), then the others."""
         fitted = [c for c in self.candidates if c.gain is not None]
         rest = [c for c in self.candidates if c.gain is None]
-        return sorted(fitted, key=lambda c: -c.gain) + rest
+        return sorted(fitted, key=lambda c: -(c.gain or 0.0)) + rest
 
     @property
     def best(self) -> Candidate | None:
@@ -197,7 +197,7 @@ def diagnose_round(model: Model, data: Dataset, comparison: Comparison, *,
     held_before = error_of([comparison.fits[i] for i in held_idx], d_held)
     fit_before = error_of([comparison.fits[i] for i in fit_idx], d_fit)
     in_model = {a.name for a in model.effects}
-    out: list[Candidate | None] = []
+    out: list[Candidate] = []
     todo = []
     for k, effect in enumerate(effects):
         screening = None
@@ -238,6 +238,13 @@ def diagnose_round(model: Model, data: Dataset, comparison: Comparison, *,
 _JOB: dict | None = None
 
 
+def _job() -> dict:
+    """The inputs of the current round's fits (:data:`_JOB`)."""
+    if _JOB is None:
+        raise RuntimeError("no diagnosis round is running")
+    return _JOB
+
+
 def _cost_hint(effect: Effect, model: Model, data: Dataset) -> float:
     sensor_ids = tuple(dict.fromkeys(s for pp in data.prepared for s in pp.sensor_ids))
     params = effect.parameters(model, sensor_ids)
@@ -246,7 +253,7 @@ def _cost_hint(effect: Effect, model: Model, data: Dataset) -> float:
 
 def _fit_one(k: int):
     """Fit candidate k of the current round (:data:`_JOB`) and score it on the held-out passages."""
-    job = _JOB
+    job = _job()
     effect = job["effects"][k]
     try:
         fit = fit_effects(job["model"], [effect], job["d_fit"], job["taus_fit"], speed_factors=job["sp_fit"],
@@ -272,7 +279,7 @@ def _run(todo: list[int], workers: int | None, progress) -> dict:
                 for n, (k, fit, after, err) in enumerate(pool.map(_fit_one, todo)):
                     results[k] = (fit, after, err)
                     if progress:
-                        progress(n + 1, len(todo), _JOB["effects"][k].name)
+                        progress(n + 1, len(todo), _job()["effects"][k].name)
             return results
         except (OSError, RuntimeError) as e:  # e.g. no fork in a restricted sandbox
             log.warning("parallel fits failed (%s); fitting serially", e)
@@ -280,21 +287,23 @@ def _run(todo: list[int], workers: int | None, progress) -> dict:
         k, fit, after, err = _fit_one(k)
         results[k] = (fit, after, err)
         if progress:
-            progress(n + 1, len(todo), _JOB["effects"][k].name)
+            progress(n + 1, len(todo), _job()["effects"][k].name)
     return results
 
 
 def _judge(c: Candidate) -> tuple[str, str]:
-    g = c.gain
-    need = max(MIN_GAIN, MIN_RELATIVE_GAIN * c.held_before**2)
+    g, before, fit, reduction = c.gain, c.held_before, c.fit, c.reduction
+    if g is None or before is None or fit is None or reduction is None:
+        raise ValueError(f"effect {c.name}: judged before it was fitted and scored")
+    need = max(MIN_GAIN, MIN_RELATIVE_GAIN * before**2)
     if g < need:
         return "rejected", (f"held-out gain {g:.3g} noise variances < {need:.3g}" if g > 0 else
                             "does not lower the held-out error")
-    if c.fit.significance < MIN_SIGNIFICANCE:
-        return "rejected", f"parameters within {c.fit.significance:.2g} σ of 'no effect'"
-    if math.isinf(c.fit.significance):  # a model switch (VBI): no parameter value means "absent"
-        return "accepted", f"held-out error × {1 / c.reduction:.3g} (a model switch: decided by the held-out gain)"
-    return "accepted", f"held-out error × {1 / c.reduction:.3g}, parameters {c.fit.significance:.3g} σ from 'no effect'"
+    if fit.significance < MIN_SIGNIFICANCE:
+        return "rejected", f"parameters within {fit.significance:.2g} σ of 'no effect'"
+    if math.isinf(fit.significance):  # a model switch (VBI): no parameter value means "absent"
+        return "accepted", f"held-out error × {1 / reduction:.3g} (a model switch: decided by the held-out gain)"
+    return "accepted", f"held-out error × {1 / reduction:.3g}, parameters {fit.significance:.3g} σ from 'no effect'"
 
 
 def refit_all(model: Model, data: Dataset, comparison: Comparison) -> tuple[Model, dict]:
@@ -388,9 +397,10 @@ def diagnose(model: Model, passages, *, processing: Processing | None = None,
             refitted, cmp_r, sigma = candidate, cmp_c, {best.name: best.sigma}
         current, cmp = refitted, cmp_r
         found.append(best.name)
-        ledger.add(f"+ {best.effect.describe(current.effect_params(best.name))}", current, cmp, sigma)
+        ledger.add(f"+ {best.effect.describe(current.effect_params(best.name) or {})}", current, cmp, sigma)
+        best_gain = best.gain or 0.0  # the best candidate is fitted: it has a gain
         rivals[best.name] = [c for c in rnd.ranked if c is not best and c.fit is not None and c.gain is not None
-                             and c.gain >= RIVAL_FRACTION * best.gain]
+                             and c.gain >= RIVAL_FRACTION * best_gain]
         swapped = _revisit(current, data, cmp, rivals, exclude=best.name)
         if swapped is not None:
             current, cmp, sigma, old, new = swapped

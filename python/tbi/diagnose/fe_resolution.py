@@ -73,7 +73,9 @@ def resolve_in_fe(diagnosis, variables: Mapping[str, Sequence] | None = None, **
                          field="model")
     if variables is None:
         variables = {name: [Variable(p, lower=lo, upper=hi)] for name, (p, lo, hi) in DEFAULT_VARIABLES.items()}
-    beam = model.structure.beam
+    structure = model.structure
+    assert structure is not None  # is_fe
+    beam = structure.beam
     result = FeResolution(model=model, error_before=float(diagnosis.ledger.errors[-1]))
     words = []
     for applied in model.effects:
@@ -89,7 +91,7 @@ def resolve_in_fe(diagnosis, variables: Mapping[str, Sequence] | None = None, **
     if not result.resolved:
         return result
     kept = [a for a in model.effects if a.name not in result.resolved]
-    rebuilt = model.with_settings(structure=Structure(beam, model.structure.joint_springs)).with_effects(kept)
+    rebuilt = model.with_settings(structure=Structure(beam, structure.joint_springs)).with_effects(kept)
     cmp = compare(rebuilt, diagnosis.data)
     diagnosis.ledger.add("FE update: " + "; ".join(words), rebuilt, cmp)
     diagnosis.model, diagnosis.final_comparison = rebuilt, cmp

@@ -33,8 +33,8 @@ from scipy.optimize import least_squares
 
 from ..compare.align import analysis_mask
 from ..compare.compare import Dataset, error_of, evaluate
-from ..model.effect import Effect, Parameter
-from ..model.model import AppliedEffect, Model
+from ..model.effect import AppliedEffect, Effect, Parameter
+from ..model.model import Model
 
 log = logging.getLogger(__name__)
 
@@ -172,7 +172,8 @@ def fit_effects(base: Model, effects: Sequence[Effect], data: Dataset, taus: Seq
     """
     t0 = time.perf_counter()
     sensor_ids = tuple(dict.fromkeys(s for pp in data.prepared for s in pp.sensor_ids))
-    free, values = [], {}
+    free: list[FreeParameter] = []
+    values: dict[str, dict[str, float]] = {}
     for e in effects:
         current = base.effect_params(e.name) or {}
         given = (start or {}).get(e.name, {})
@@ -201,9 +202,9 @@ def fit_effects(base: Model, effects: Sequence[Effect], data: Dataset, taus: Seq
                 trial = u.copy()
                 trial[j] = g
                 sub.taus = [taus[i] for i in worst]
-                e = sub.error(trial, coarse=True)
-                if e < best[0]:
-                    best = (e, g)
+                e_trial = sub.error(trial, coarse=True)
+                if e_trial < best[0]:
+                    best = (e_trial, g)
             u[j] = best[1]
             log.debug("grid %s.%s -> %.4g (E %.3f)", fp.effect.name, fp.parameter.name, fp.from_u(u[j]), best[0])
         obj.nfev += sub.nfev
@@ -211,25 +212,25 @@ def fit_effects(base: Model, effects: Sequence[Effect], data: Dataset, taus: Seq
         obj.residual(u, coarse=True)
 
     u = np.clip(u, 1e-9, 1 - 1e-9)
-    res = least_squares(obj.residual, u, bounds=(0.0, 1.0), method="trf", diff_step=DIFF_STEP, x_scale=1.0,
+    res = least_squares(obj.residual, u, bounds=(0.0, 1.0), method="trf", diff_step=np.full(u.size, DIFF_STEP), x_scale=1.0,
                         max_nfev=NFEV_BASE + NFEV_PER_PARAMETER * len(free), xtol=1e-4, ftol=1e-6)
     u_opt = res.x
     # Final residual at the optimum with converged entry times (and the taus to report).
     r = obj.residual(u_opt)
     err = float(np.sqrt(np.mean(r**2)))
-    p = len(free)
-    s2 = float(np.sum(r**2)) / max(obj.n - p, 1)
+    n_free = len(free)
+    s2 = float(np.sum(r**2)) / max(obj.n - n_free, 1)
     fs = data.prepared[0].fs
     band = data.band
     kappa = fs / (2.0 * (band[1] - band[0]))
-    jac = np.atleast_2d(res.jac)
+    jac = np.atleast_2d(np.asarray(res.jac))  # dense: no jac_sparsity, no lsmr
     try:
         cov_u = np.linalg.inv(jac.T @ jac) * s2 * kappa
     except np.linalg.LinAlgError:
-        cov_u = np.full((p, p), np.inf)
+        cov_u = np.full((n_free, n_free), np.inf)
     sig_u = np.sqrt(np.clip(np.diag(cov_u), 0, np.inf))
     params = obj.params_at(u_opt)
-    sigma = {e.name: {} for e in obj.effects}
+    sigma: dict[str, dict[str, float]] = {e.name: {} for e in obj.effects}
     signif = 0.0
     at_bound = []
     for j, fp in enumerate(free):

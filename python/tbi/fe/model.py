@@ -257,8 +257,7 @@ class BeamModel:
     """
 
     spans: tuple[Span, ...]
-    # None selects the defaults; __post_init__ always stores a tuple, which is the attribute's type.
-    supports: tuple[Support, ...] = None  # type: ignore[assignment]
+    supports: tuple[Support, ...] | None = None  # None: the defaults; a tuple after __post_init__
     tracks: tuple[Track, ...] = (Track(),)
     output_points: tuple[OutputPoint, ...] = ()
     point_masses: tuple[PointMass, ...] = ()
@@ -295,6 +294,7 @@ class BeamModel:
         total = self.total_length
         tol = self.position_tolerance
         supports = self.supports
+        assert supports is not None  # set by __post_init__
         joints = [x for i, x in enumerate(self.support_positions)
                   if 0 < i < len(self.spans) and not supports[i].continuous]
         for collection, prefix in (("output_points", "output_point"), ("point_masses", "point_mass")):

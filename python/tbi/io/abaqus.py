@@ -138,9 +138,9 @@ def read_abaqus_dat(path: str | Path, *, units: str | UnitSystem,
             f0, l0 = deck_obj.transform_lines[0]
             log.warning("%s: the deck has *TRANSFORM (%s, line %d); the .dat must print displacements "
                         "in the global system (*NODE PRINT, GLOBAL=YES)", file, f0, l0)
-    else:
-        coord_ids = np.asarray(coordinates[0], dtype=np.int64)  # type: ignore[index]
-        coord_xyz = np.asarray(coordinates[1], dtype=float)  # type: ignore[index]
+    elif coordinates is not None:  # exactly one of deck and coordinates, checked above
+        coord_ids = np.asarray(coordinates[0], dtype=np.int64)
+        coord_xyz = np.asarray(coordinates[1], dtype=float)
         if coord_xyz.shape != (coord_ids.size, 3) or not np.all(np.isfinite(coord_xyz)):
             raise ModeFileError(f"coordinates: expected finite (n, 3) array for {coord_ids.size} ids, "
                                 f"got shape {coord_xyz.shape}", file=file, field="coordinates")
@@ -211,8 +211,8 @@ def read_abaqus_dat(path: str | Path, *, units: str | UnitSystem,
                 shapes[c][j, i] = vals[c]
 
     index = [contents.mode_numbers.index(k) for k in present]
-    if contents.dialect == "abaqus":
-        gen_mass = np.array([contents.gen_mass[i] for i in index])  # type: ignore[index]
+    if contents.dialect == "abaqus" and contents.gen_mass is not None:
+        gen_mass = np.array([contents.gen_mass[i] for i in index])
         note = "re-normalised by the generalised masses of the eigenvalue table"
     else:
         gen_mass = None

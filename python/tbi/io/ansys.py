@@ -267,7 +267,7 @@ def _parse_prnsol(lines: list[str], file: str, listing: _Listing) -> None:
             columns = names
             listing.values.setdefault(key, {})
             continue
-        if columns is None:
+        if columns is None or key is None:  # no table open (columns are set only under a key)
             continue
         if not is_int_token(tokens[0]) or _is_page_header(text):
             columns = None  # footer, page header or any other text ends the table
@@ -282,13 +282,13 @@ def _parse_prnsol(lines: list[str], file: str, listing: _Listing) -> None:
             v = parse_float(tok, file=file, line=lineno, field=name)
             if name in _DOF_COLUMNS:
                 vals[_DOF_COLUMNS[name]] = v
-        block = listing.values[key]  # type: ignore[index]
+        block = listing.values[key]
         if nid in block:
             first_line, earlier = block[nid]
             if set(earlier) & set(vals):
                 # PRNSOL,U and PRNSOL,ROT of one session may share a file; the same DOF twice
                 # is a broken or duplicated listing
-                raise ModeFileError(f"substep {key[1]}: node {nid} listed twice (first at line "  # type: ignore[index]
+                raise ModeFileError(f"substep {key[1]}: node {nid} listed twice (first at line "
                                     f"{first_line})", file=file, line=lineno, field="NODE")
             block[nid] = (first_line, {**earlier, **vals})
         else:

@@ -322,6 +322,7 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
     doc: dict = {"format": FORMAT, "name": model.name}
     if model.structure is not None:
         beam = model.structure.beam
+        assert beam.supports is not None  # a BeamModel holds a tuple after __post_init__
         structure: dict = {"name": beam.name, "element_size": float(beam.element_size),
                            "min_elements_per_span": int(beam.min_elements_per_span),
                            "span": [_fields(s, _SPAN) for s in beam.spans],

@@ -77,17 +77,17 @@ class ModelResponse:
     frequencies_hz: np.ndarray
     damping: np.ndarray
     mode_labels: list[str]
-    # None gives ones and zeros; __post_init__ always stores arrays, which is the attributes' type.
-    gains: np.ndarray = None  # type: ignore[assignment]
-    delays_s: np.ndarray = None  # type: ignore[assignment]
+    # Empty (the default): unit gains and no delays, filled in by __post_init__.
+    gains: np.ndarray = field(default_factory=lambda: np.ones(0))
+    delays_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
     warnings: list = field(default_factory=list)
     _spline: Any = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         n = len(self.sensor_ids)
-        if self.gains is None:
+        if len(self.gains) == 0:
             self.gains = np.ones(n)
-        if self.delays_s is None:
+        if len(self.delays_s) == 0:
             self.delays_s = np.zeros(n)
 
     @property

@@ -56,8 +56,9 @@ class Structure:
 
     def joints(self) -> list[int]:
         """Indices of the supports that are deck joints."""
-        n = len(self.beam.spans)
-        return [i for i in range(1, n) if not self.beam.supports[i].continuous]
+        n, supports = len(self.beam.spans), self.beam.supports
+        assert supports is not None  # a BeamModel holds a tuple after __post_init__
+        return [i for i in range(1, n) if not supports[i].continuous]
 
     def assemble(self) -> Assembly:
         """Sparse K and M of the beam with the joint springs added (tbi.fe numbering)."""
@@ -119,6 +120,7 @@ _K_SOFT_SUPPORT = 3e8
 def spring_signature(structure: Structure) -> tuple:
     """What a :class:`SpringFamily` must share: the beam without its support stiffnesses."""
     beam = structure.beam
+    assert beam.supports is not None  # a BeamModel holds a tuple after __post_init__
     supports = tuple(dataclasses.replace(s, kz=math.inf) for s in beam.supports)
     return (dataclasses.replace(beam, supports=supports),)
 
@@ -196,6 +198,7 @@ class SpringFamily:
             raise ValueError("SpringFamily.solve: the structure differs in more than spring stiffnesses")
         k: list[float] = []
         rigid: list[bool] = []
+        assert structure.beam.supports is not None  # a BeamModel holds a tuple after __post_init__
         for s, dofs in zip(structure.beam.supports, self.support_dofs):
             kz = float(s.kz)
             for _ in dofs:

@@ -318,6 +318,7 @@ def write_model_file(path: str | Path, model: BeamModel, *, variables: tuple[Var
     if not model.tracks:
         doc["track"] = []  # no rail lines (an absent [[track]] means the default track)
     doc["span"] = [_item_table("span", s, {"added_mass": 0.0, "added_radius": 0.0}) for s in model.spans]
+    assert model.supports is not None  # a BeamModel holds a tuple after __post_init__
     doc["support"] = [_item_table("support", s, {"kz": math.inf, "kt": math.inf, "continuous": True})
                       for s in model.supports]
     for table, items, defaults in (("track", model.tracks, {}), ("output_point", model.output_points, {}),
