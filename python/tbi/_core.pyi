@@ -8,9 +8,9 @@ import numpy.typing as npt
 
 # The compiled classes are final: PyO3 pyclasses without `subclass`.
 
-__all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "simulate_moving_loads_py",
-           "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi", "quasi_static_peaks_py",
-           "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain", "simulate_vbi_py",
+__all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints",
+           "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi",
+           "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain",
            "simulate_vbi", "_panic_inside_guard",
            "STANDARD_HALF_GAUGE_M", "DEFAULT_DAMPING_RATIO", "en1990_cutoff_hz"]
 
@@ -53,8 +53,6 @@ def simulate_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, axle_po
                           axle_loads: npt.NDArray[np.float64], train_name: str, left_rail: str, right_rail: str,
                           left_share: float, speed: float, dt: float, method: str, gamma: float, beta: float,
                           tail_s: float, record_modal: bool, x_start: float | None) -> dict[str, Any]: ...
-
-simulate_moving_loads_py = simulate_moving_loads
 
 # ---------------------------------------------------------------- VBI (crates/tbi-py/src/vbi.rs, irregularity.rs)
 
@@ -135,8 +133,6 @@ def simulate_vbi(bridge: ModalBridge, outputs: OutputPoints, train: VbiTrain, *,
     static_wheel_loads (n_w, 2), vehicle_displacement/velocity/acceleration (nt, n_v) when
     record_vehicle, irregularity_seed."""
 
-simulate_vbi_py = simulate_vbi
-
 # ---------------------------------------------------------------- sweeps (crates/tbi-py/src/sweep.rs)
 
 #: (name, axle positions behind the first [m], axle loads [N], left rail, right rail, left share).
@@ -168,9 +164,6 @@ def sweep_vbi(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[VbiTra
 def quasi_static_peaks(bridge: ModalBridge, outputs: OutputPoints, *, train: _TrainArgs, dx: float,
                        x_start: float | None) -> npt.NDArray[np.float64]:
     """(np,) peak quasi-static deflection [m] of a train stepped across by dx [m]."""
-
-def quasi_static_peaks_py(bridge: ModalBridge, outputs: OutputPoints, *, train: _TrainArgs, dx: float,
-                          x_start: float | None) -> npt.NDArray[np.float64]: ...
 
 def sos_filtfilt(sos: npt.NDArray[np.float64], x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """Zero-phase filtering of the columns of x (n_samples, n_channels) by second-order sections

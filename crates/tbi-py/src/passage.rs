@@ -23,7 +23,7 @@ fn method_from(name: &str, gamma: f64, beta: f64) -> PyResult<Method> {
 }
 
 /// Simulates one passage of moving axle loads; returns a dict of arrays and metadata.
-#[pyfunction]
+#[pyfunction(name = "simulate_moving_loads")]
 #[pyo3(signature = (bridge, outputs, *, axle_positions, axle_loads, train_name, left_rail, right_rail,
                     left_share, speed, dt, method, gamma, beta, tail_s, record_modal, x_start))]
 #[allow(clippy::too_many_arguments)]
@@ -97,10 +97,5 @@ fn simulate_moving_loads_py<'py>(
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(simulate_moving_loads_py, m)?)?;
-    m.add(
-        "simulate_moving_loads",
-        m.getattr("simulate_moving_loads_py")?,
-    )?;
-    Ok(())
+    m.add_function(wrap_pyfunction!(simulate_moving_loads_py, m)?)
 }

@@ -359,7 +359,7 @@ fn sweep_vbi<'py>(
 
 /// Peak quasi-static deflection per output point of one train stepped by `dx` [m] (for the
 /// dynamic amplification factor): (np,) array [m].
-#[pyfunction]
+#[pyfunction(name = "quasi_static_peaks")]
 #[pyo3(signature = (bridge, outputs, *, train, dx, x_start))]
 fn quasi_static_peaks_py<'py>(
     py: Python<'py>,
@@ -399,7 +399,5 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sos_filtfilt, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_moving_loads, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_vbi, m)?)?;
-    m.add_function(wrap_pyfunction!(quasi_static_peaks_py, m)?)?;
-    m.add("quasi_static_peaks", m.getattr("quasi_static_peaks_py")?)?;
-    Ok(())
+    m.add_function(wrap_pyfunction!(quasi_static_peaks_py, m)?)
 }

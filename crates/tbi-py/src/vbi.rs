@@ -298,7 +298,7 @@ impl PyVbiTrain {
 }
 
 /// Simulates one VBI passage; returns a dict of arrays and metadata.
-#[pyfunction]
+#[pyfunction(name = "simulate_vbi")]
 #[pyo3(signature = (bridge, outputs, train, *, left_rail, right_rail, speed, dt, gamma, beta, tail_s,
                     x_start, half_gauge, record_modal, record_vehicle, irregularity=None))]
 #[allow(clippy::too_many_arguments)]
@@ -407,7 +407,5 @@ fn simulate_vbi_py<'py>(
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyVbiTrain>()?;
-    m.add_function(wrap_pyfunction!(simulate_vbi_py, m)?)?;
-    m.add("simulate_vbi", m.getattr("simulate_vbi_py")?)?;
-    Ok(())
+    m.add_function(wrap_pyfunction!(simulate_vbi_py, m)?)
 }
