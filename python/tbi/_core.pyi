@@ -12,7 +12,7 @@ __all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints",
            "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi",
            "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain",
            "simulate_vbi", "_panic_inside_guard",
-           "STANDARD_HALF_GAUGE_M", "DEFAULT_DAMPING_RATIO", "en1990_cutoff_hz"]
+           "STANDARD_HALF_GAUGE_M", "DEFAULT_DAMPING_RATIO", "INTEGRATION_METHODS", "en1990_cutoff_hz"]
 
 __version__: str
 
@@ -176,6 +176,8 @@ def _panic_inside_guard(detached: bool) -> None:
 STANDARD_HALF_GAUGE_M: float
 #: Modal damping ratio used when none is given [-] (the low end of EN 1991-2 Table 6.6).
 DEFAULT_DAMPING_RATIO: float
+#: The names of the modal integration methods the moving-load engine takes ("newmark", "exact").
+INTEGRATION_METHODS: list[str]
 
 def en1990_cutoff_hz(frequencies_hz: list[float]) -> float:
     """max(30 Hz, 1.5 f1, f3) of the frequencies [Hz], in any order (EN 1990 A2.4.4.2.1)."""

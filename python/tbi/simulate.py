@@ -18,7 +18,8 @@ from .vbi import simulate_vbi
 
 log = logging.getLogger(__name__)
 
-METHODS = ("newmark", "exact")
+#: The integration methods of the moving-load engine, as the core names them.
+METHODS: tuple[str, ...] = tuple(_core.INTEGRATION_METHODS)
 
 
 def speed_to_m_s(speed_kmh: float | None, speed_m_s: float | None) -> float:

@@ -25,6 +25,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "DEFAULT_DAMPING_RATIO",
         tbi_core::modal::DEFAULT_DAMPING_RATIO,
     )?;
+    m.add(
+        "INTEGRATION_METHODS",
+        tbi_core::integrate::METHOD_NAMES.to_vec(),
+    )?;
     m.add_function(wrap_pyfunction!(en1990_cutoff_hz, m)?)?;
     Ok(())
 }

@@ -6,43 +6,13 @@ use std::sync::Arc;
 use crate::errors::guarded;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use tbi_core::irregularity::{
     measured_profile, spectral_profile, IrregularityProfile, MeasuredSamples, ProfileMetadata,
-    SpectralProfileOptions, TrackSpectra, WavelengthBand,
+    SpectralProfileOptions, TrackSpectra, WavelengthBand, SPECTRUM_NAMES,
 };
 
-/// Spectrum names accepted by `IrregularityProfile.spectral`.
-pub const SPECTRA: [&str; 9] = [
-    "claus-schiehlen",
-    "german-low",
-    "german-high",
-    "aar-1",
-    "aar-2",
-    "aar-3",
-    "aar-4",
-    "aar-5",
-    "aar-6",
-];
-
 use crate::errors::irregularity_error;
-
-fn spectra(name: &str) -> PyResult<TrackSpectra> {
-    let key = name.trim().to_ascii_lowercase();
-    match key.as_str() {
-        "claus-schiehlen" => Ok(TrackSpectra::claus_schiehlen()),
-        "german-low" => Ok(TrackSpectra::german_low()),
-        "german-high" => Ok(TrackSpectra::german_high()),
-        _ => match key.strip_prefix("aar-").map(str::parse::<u8>) {
-            Some(Ok(class)) => TrackSpectra::aar(class).map_err(irregularity_error),
-            _ => Err(PyValueError::new_err(format!(
-                "spectrum '{name}': expected one of {}",
-                SPECTRA.join(", ")
-            ))),
-        },
-    }
-}
 
 /// (right, left) arrays of one evaluation.
 type RailPair<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
@@ -69,7 +39,7 @@ impl PyIrregularityProfile {
         harmonics: Option<usize>,
         grid_spacing: Option<f64>,
     ) -> PyResult<Self> {
-        let spectra = spectra(spectrum)?;
+        let spectra = TrackSpectra::from_name(spectrum).map_err(irregularity_error)?;
         let mut opts = SpectralProfileOptions::new(x_start, x_end, seed);
         opts.band = WavelengthBand::new(band_m.0, band_m.1).map_err(irregularity_error)?;
         if let Some(n) = harmonics {
@@ -180,6 +150,6 @@ impl PyIrregularityProfile {
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyIrregularityProfile>()?;
-    m.add("IRREGULARITY_SPECTRA", SPECTRA.to_vec())?;
+    m.add("IRREGULARITY_SPECTRA", SPECTRUM_NAMES.to_vec())?;
     Ok(())
 }

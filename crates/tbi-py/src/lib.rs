@@ -5,6 +5,7 @@ mod constants;
 mod errors;
 mod irregularity;
 mod modal;
+mod options;
 mod passage;
 mod sweep;
 mod vbi;

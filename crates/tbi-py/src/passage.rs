@@ -2,7 +2,6 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tbi_core::integrate::Method;
@@ -12,15 +11,6 @@ use tbi_core::train::AxleTrain;
 use crate::errors::{run_detached, to_py};
 use crate::modal::{PyModalBridge, PyOutputPoints};
 
-fn method_from(name: &str, gamma: f64, beta: f64) -> PyResult<Method> {
-    match name {
-        "newmark" => Ok(Method::Newmark { gamma, beta }),
-        "exact" => Ok(Method::PiecewiseLinearExact),
-        other => Err(PyValueError::new_err(format!(
-            "method '{other}': expected 'newmark' or 'exact'"
-        ))),
-    }
-}
 
 /// Simulates one passage of moving axle loads; returns a dict of arrays and metadata.
 #[pyfunction(name = "simulate_moving_loads")]
@@ -57,7 +47,7 @@ fn simulate_moving_loads_py<'py>(
     .map_err(|e| to_py(py, e))?;
     let opts = PassageOptions::default()
         .with_dt(dt)
-        .with_method(method_from(method, gamma, beta)?)
+        .with_method(Method::from_name(method, gamma, beta).map_err(|e| to_py(py, e))?)
         .with_tail_s(tail_s)
         .with_record_modal(record_modal)
         .with_x_start(x_start);

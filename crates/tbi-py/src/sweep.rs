@@ -17,7 +17,6 @@ use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tbi_core::coupling::VbiOptions;
 use tbi_core::integrate::Method;
 use tbi_core::passage::{PassageOptions, Track};
 use tbi_core::sweep::{
@@ -29,6 +28,7 @@ use tbi_core::train::AxleTrain;
 use crate::errors::{run_detached, to_py};
 use crate::irregularity::PyIrregularityProfile;
 use crate::modal::{PyModalBridge, PyOutputPoints};
+use crate::options::vbi_options;
 use crate::vbi::PyVbiTrain;
 
 /// How often the waiting thread wakes up to check for Ctrl-C.
@@ -43,15 +43,6 @@ type TrainArgs<'py> = (
     f64,
 );
 
-fn method_from(name: &str, gamma: f64, beta: f64) -> PyResult<Method> {
-    match name {
-        "newmark" => Ok(Method::Newmark { gamma, beta }),
-        "exact" => Ok(Method::PiecewiseLinearExact),
-        other => Err(PyValueError::new_err(format!(
-            "method '{other}': expected 'newmark' or 'exact'"
-        ))),
-    }
-}
 
 fn train_on_track(
     py: Python<'_>,
@@ -256,7 +247,7 @@ fn sweep_moving_loads<'py>(
         .collect::<PyResult<Vec<_>>>()?;
     let opts = PassageOptions::default()
         .with_dt(dt)
-        .with_method(method_from(method, gamma, beta)?)
+        .with_method(Method::from_name(method, gamma, beta).map_err(|e| to_py(py, e))?)
         .with_tail_s(tail_s)
         .with_record_modal(false)
         .with_x_start(x_start);
@@ -324,13 +315,7 @@ fn sweep_vbi<'py>(
     );
     let fleet: Vec<_> = trains.iter().map(|t| t.inner.clone()).collect();
     let profiles: Vec<_> = profiles.iter().map(|p| p.inner.clone()).collect();
-    let opts = VbiOptions::default()
-        .with_dt(dt)
-        .with_gamma(gamma)
-        .with_beta(beta)
-        .with_tail_s(tail_s)
-        .with_x_start(x_start)
-        .with_half_gauge(half_gauge);
+    let opts = vbi_options(dt, gamma, beta, tail_s, x_start, half_gauge);
     let filter = lowpass_from(py, lowpass_sos)?;
     let specs: Vec<RunSpec> = runs
         .iter()

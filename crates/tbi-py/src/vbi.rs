@@ -9,7 +9,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tbi_core::coupling::{simulate_vbi, VbiOptions, VbiTrain};
+use tbi_core::coupling::{simulate_vbi, VbiTrain};
 use tbi_core::irregularity::IrregularityProfile;
 use tbi_core::passage::Track;
 use tbi_core::vehicle::data_file::{catalogue, parse_train_file};
@@ -18,6 +18,7 @@ use tbi_core::vehicle::{DofKind, VehicleMatrices};
 use crate::errors::{guarded, run_detached, to_py, vehicle_error};
 use crate::irregularity::PyIrregularityProfile;
 use crate::modal::{PyModalBridge, PyOutputPoints};
+use crate::options::vbi_options;
 
 /// A multibody train (seed 002 Eq. 5) ready for coupling.
 #[pyclass(name = "VbiTrain", module = "tbi._core", frozen)]
@@ -323,13 +324,7 @@ fn simulate_vbi_py<'py>(
     let b = &bridge.inner;
     let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
     let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
-    let opts = VbiOptions::default()
-        .with_dt(dt)
-        .with_gamma(gamma)
-        .with_beta(beta)
-        .with_tail_s(tail_s)
-        .with_x_start(x_start)
-        .with_half_gauge(half_gauge)
+    let opts = vbi_options(dt, gamma, beta, tail_s, x_start, half_gauge)
         .with_record_modal(record_modal)
         .with_record_vehicle(record_vehicle);
     let profile: Arc<IrregularityProfile> = irregularity

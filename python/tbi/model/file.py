@@ -57,6 +57,7 @@ from .. import io as tbi_io
 from .. import trains as tr
 from .._files.toml import TomlFile, dumps
 from ..bridge import DEFAULT_DAMPING
+from ..simulate import METHODS
 from ..vbi import STANDARD_HALF_GAUGE_M
 from ..errors import InputError
 from ..fe import BeamModel, PointMass, Span, Support, Track
@@ -115,7 +116,7 @@ def read_model(path: str | Path) -> Model:
     sol = f.table(doc, "solver")
     f.check_keys(sol, {"dt", "method"}, table="solver")
     dt = f.get_number(sol, "dt", table="solver", default=None, above=0.0)
-    method = f.get_string(sol, "method", table="solver", default="exact", choices=("exact", "newmark"))
+    method = f.get_string(sol, "method", table="solver", default="exact", choices=METHODS)
 
     trains, refs = {}, {}
     for key, value in f.table(doc, "trains").items():

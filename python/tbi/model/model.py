@@ -26,7 +26,7 @@ from ..errors import InputError
 from ..fe import BeamModel
 from ..io.modedata import ModeData
 from ..measure.passage import Passage
-from ..simulate import simulate
+from ..simulate import METHODS, simulate
 from .effect import AppliedEffect, EffectContext
 from .interpolate import UniformCubic
 from .registry import get_effect
@@ -193,8 +193,8 @@ class Model:
             raise ValueError(f"damping ratios must be in [0, 1), got {damping!r}")
         if dt is not None and not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be finite and positive, got {dt!r}")
-        if method not in ("exact", "newmark"):
-            raise ValueError(f"method: {method!r}, expected 'exact' or 'newmark'")
+        if method not in METHODS:
+            raise ValueError(f"method: {method!r}, expected one of {', '.join(METHODS)}")
         if max_frequency_hz is not None and not (np.isfinite(max_frequency_hz) and max_frequency_hz > 0):
             raise ValueError(f"max_frequency_hz must be finite and positive, got {max_frequency_hz!r}")
         self.structure = structure

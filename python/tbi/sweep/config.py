@@ -22,6 +22,7 @@ import numpy as np
 from .._files.toml import TomlFile
 from ..codes import COMFORT_LEVELS
 from ..errors import ScenarioError
+from ..simulate import METHODS
 from ..track import DEFAULT_BAND_M, SPECTRA, Irregularity
 from .engine import SolverOptions
 from .result import STATISTICS
@@ -264,7 +265,7 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
     if approach is not None and "x_start" in solver:
         raise r.error("give [solver] x_start or [track] approach_m, not both", "track", "approach_m")
     fields = dict(dt=r.number(solver, "solver", "dt", default=1e-3),
-                  method=r.choice(solver, "solver", "method", ("newmark", "exact"), "newmark"),
+                  method=r.choice(solver, "solver", "method", METHODS, "newmark"),
                   gamma=r.number(solver, "solver", "gamma", default=0.5),
                   beta=r.number(solver, "solver", "beta", default=0.25), tail_s=tail,
                   x_start=r.number(solver, "solver", "x_start", positive=False), lowpass_hz=lowpass)

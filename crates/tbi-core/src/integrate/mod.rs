@@ -26,12 +26,33 @@ pub enum Method {
     PiecewiseLinearExact,
 }
 
+/// The names [`Method::from_name`] accepts: `"newmark"` and `"exact"`.
+pub const METHOD_NAMES: [&str; 2] = ["newmark", "exact"];
+
 impl Method {
     /// Newmark average acceleration (γ = 1/2, β = 1/4).
     pub const AVERAGE_ACCELERATION: Method = Method::Newmark {
         gamma: 0.5,
         beta: 0.25,
     };
+
+    /// The method called `name` (one of [`METHOD_NAMES`]); `gamma` and `beta` are the
+    /// Newmark parameters, unused by `"exact"`. Their range is checked where the method is
+    /// used, against the step and the frequencies.
+    ///
+    /// # Errors
+    /// `InvalidParameter` (name `method`) for any other name.
+    pub fn from_name(name: &str, gamma: f64, beta: f64) -> crate::Result<Method> {
+        match name {
+            "newmark" => Ok(Method::Newmark { gamma, beta }),
+            "exact" => Ok(Method::PiecewiseLinearExact),
+            other => Err(crate::Error::invalid(
+                "method",
+                format!("'{other}'"),
+                format!("expected one of {}", METHOD_NAMES.join(", ")),
+            )),
+        }
+    }
 }
 
 impl Default for Method {
@@ -68,5 +89,30 @@ impl StepCoefficients {
             Method::Newmark { gamma, beta } => newmark::coefficients(omega, zeta, dt, gamma, beta),
             Method::PiecewiseLinearExact => exact::coefficients(omega, zeta, dt),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_listed_name_parses_and_others_are_refused() {
+        assert_eq!(
+            Method::from_name("newmark", 0.5, 1.0 / 6.0).unwrap(),
+            Method::Newmark {
+                gamma: 0.5,
+                beta: 1.0 / 6.0
+            }
+        );
+        assert_eq!(
+            Method::from_name("exact", f64::NAN, f64::NAN).unwrap(),
+            Method::PiecewiseLinearExact
+        );
+        for name in METHOD_NAMES {
+            assert!(Method::from_name(name, 0.5, 0.25).is_ok(), "{name}");
+        }
+        let err = Method::from_name("Newmark", 0.5, 0.25).unwrap_err();
+        assert!(err.to_string().contains("expected one of newmark, exact"), "{err}");
     }
 }

@@ -60,6 +60,12 @@ pub enum IrregularityError {
         /// Component that was given.
         found: IrregularityComponent,
     },
+    /// A spectrum name that is not one of [`SPECTRUM_NAMES`](super::generate::SPECTRUM_NAMES).
+    #[error("spectrum '{name}': expected one of {}", super::generate::SPECTRUM_NAMES.join(", "))]
+    UnknownSpectrum {
+        /// The name as given.
+        name: String,
+    },
     /// The profile was evaluated outside the x-range it was built for.
     #[error("x = {x} m is outside the irregularity profile's range [{x_min}, {x_max}] m")]
     OutOfRange {

@@ -26,7 +26,40 @@ pub struct TrackSpectra {
     pub alignment: Option<TrackPsd>,
 }
 
+/// The names [`TrackSpectra::from_name`] accepts (case-insensitive).
+pub const SPECTRUM_NAMES: [&str; 9] = [
+    "claus-schiehlen",
+    "german-low",
+    "german-high",
+    "aar-1",
+    "aar-2",
+    "aar-3",
+    "aar-4",
+    "aar-5",
+    "aar-6",
+];
+
 impl TrackSpectra {
+    /// The spectra called `name` (one of [`SPECTRUM_NAMES`], case-insensitive, surrounding
+    /// blanks ignored).
+    ///
+    /// # Errors
+    /// `UnknownSpectrum` for any other name.
+    pub fn from_name(name: &str) -> Result<Self, IrregularityError> {
+        let key = name.trim().to_ascii_lowercase();
+        match key.as_str() {
+            "claus-schiehlen" => Ok(Self::claus_schiehlen()),
+            "german-low" => Ok(Self::german_low()),
+            "german-high" => Ok(Self::german_high()),
+            _ => match key.strip_prefix("aar-").map(str::parse::<u8>) {
+                Some(Ok(class)) => Self::aar(class),
+                _ => Err(IrregularityError::UnknownSpectrum {
+                    name: name.to_string(),
+                }),
+            },
+        }
+    }
+
     /// Claus–Schiehlen vertical profile and cross-level, seed 002 parameters (no alignment).
     pub fn claus_schiehlen() -> Self {
         Self::pair(TrackPsd::claus_schiehlen)
@@ -407,4 +440,29 @@ pub fn measured_profile(
         samples.z_left.to_vec(),
         samples.alignment.map(<[f64]>::to_vec),
     ))
+}
+
+#[cfg(test)]
+mod name_tests {
+    use super::*;
+
+    #[test]
+    fn every_listed_spectrum_name_parses_and_others_are_refused() {
+        for name in SPECTRUM_NAMES {
+            assert!(TrackSpectra::from_name(name).is_ok(), "{name}");
+        }
+        assert_eq!(
+            TrackSpectra::from_name(" German-Low ").unwrap(),
+            TrackSpectra::german_low()
+        );
+        assert_eq!(
+            TrackSpectra::from_name("aar-4").unwrap(),
+            TrackSpectra::aar(4).unwrap()
+        );
+        for bad in ["aar-7", "aar-x", "fft", ""] {
+            assert!(TrackSpectra::from_name(bad).is_err(), "{bad}");
+        }
+        let err = TrackSpectra::from_name("fft").unwrap_err();
+        assert!(err.to_string().contains("expected one of claus-schiehlen"), "{err}");
+    }
 }

@@ -41,7 +41,7 @@ pub use band::WavelengthBand;
 pub use error::IrregularityError;
 pub use generate::{
     measured_profile, random_phases, spectral_profile, zero_profile, MeasuredSamples,
-    SpectralProfileOptions, TrackSpectra,
+    SpectralProfileOptions, TrackSpectra, SPECTRUM_NAMES,
 };
 pub use profile::{
     IrregularityProfile, IrregularitySample, ProfileMetadata, Rail, SpectralMetadata,

@@ -1,0 +1,24 @@
+//! The core's option structs from the keyword arguments of the binding's entry points, built in
+//! one place so that a single passage and a sweep of the same model read their options alike.
+
+use tbi_core::coupling::VbiOptions;
+
+/// The options a VBI passage and a VBI sweep share: Newmark (γ, β), step `dt` [s], `tail_s` [s]
+/// after the last axle leaves, the start `x_start` [m] of the first axle (None: at the rail
+/// start) and the half gauge [m] of the contact points.
+pub fn vbi_options(
+    dt: f64,
+    gamma: f64,
+    beta: f64,
+    tail_s: f64,
+    x_start: Option<f64>,
+    half_gauge: f64,
+) -> VbiOptions {
+    VbiOptions::default()
+        .with_dt(dt)
+        .with_gamma(gamma)
+        .with_beta(beta)
+        .with_tail_s(tail_s)
+        .with_x_start(x_start)
+        .with_half_gauge(half_gauge)
+}
