@@ -11,7 +11,6 @@ use tbi_core::train::AxleTrain;
 use crate::errors::{run_detached, to_py};
 use crate::modal::{PyModalBridge, PyOutputPoints};
 
-
 /// Simulates one passage of moving axle loads; returns a dict of arrays and metadata.
 #[pyfunction(name = "simulate_moving_loads")]
 #[pyo3(signature = (bridge, outputs, *, axle_positions, axle_loads, train_name, left_rail, right_rail,

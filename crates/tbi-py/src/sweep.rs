@@ -43,7 +43,6 @@ type TrainArgs<'py> = (
     f64,
 );
 
-
 fn train_on_track(
     py: Python<'_>,
     bridge: &PyModalBridge,

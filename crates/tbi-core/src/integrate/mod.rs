@@ -113,6 +113,9 @@ mod tests {
             assert!(Method::from_name(name, 0.5, 0.25).is_ok(), "{name}");
         }
         let err = Method::from_name("Newmark", 0.5, 0.25).unwrap_err();
-        assert!(err.to_string().contains("expected one of newmark, exact"), "{err}");
+        assert!(
+            err.to_string().contains("expected one of newmark, exact"),
+            "{err}"
+        );
     }
 }

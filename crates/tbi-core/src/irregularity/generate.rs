@@ -463,6 +463,9 @@ mod name_tests {
             assert!(TrackSpectra::from_name(bad).is_err(), "{bad}");
         }
         let err = TrackSpectra::from_name("fft").unwrap_err();
-        assert!(err.to_string().contains("expected one of claus-schiehlen"), "{err}");
+        assert!(
+            err.to_string().contains("expected one of claus-schiehlen"),
+            "{err}"
+        );
     }
 }
