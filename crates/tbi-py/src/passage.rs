@@ -2,7 +2,6 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tbi_core::integrate::Method;
@@ -12,18 +11,8 @@ use tbi_core::train::AxleTrain;
 use crate::errors::{run_detached, to_py};
 use crate::modal::{PyModalBridge, PyOutputPoints};
 
-fn method_from(name: &str, gamma: f64, beta: f64) -> PyResult<Method> {
-    match name {
-        "newmark" => Ok(Method::Newmark { gamma, beta }),
-        "exact" => Ok(Method::PiecewiseLinearExact),
-        other => Err(PyValueError::new_err(format!(
-            "method '{other}': expected 'newmark' or 'exact'"
-        ))),
-    }
-}
-
 /// Simulates one passage of moving axle loads; returns a dict of arrays and metadata.
-#[pyfunction]
+#[pyfunction(name = "simulate_moving_loads")]
 #[pyo3(signature = (bridge, outputs, *, axle_positions, axle_loads, train_name, left_rail, right_rail,
                     left_share, speed, dt, method, gamma, beta, tail_s, record_modal, x_start))]
 #[allow(clippy::too_many_arguments)]
@@ -57,7 +46,7 @@ fn simulate_moving_loads_py<'py>(
     .map_err(|e| to_py(py, e))?;
     let opts = PassageOptions::default()
         .with_dt(dt)
-        .with_method(method_from(method, gamma, beta)?)
+        .with_method(Method::from_name(method, gamma, beta).map_err(|e| to_py(py, e))?)
         .with_tail_s(tail_s)
         .with_record_modal(record_modal)
         .with_x_start(x_start);
@@ -97,10 +86,5 @@ fn simulate_moving_loads_py<'py>(
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(simulate_moving_loads_py, m)?)?;
-    m.add(
-        "simulate_moving_loads",
-        m.getattr("simulate_moving_loads_py")?,
-    )?;
-    Ok(())
+    m.add_function(wrap_pyfunction!(simulate_moving_loads_py, m)?)
 }

@@ -57,6 +57,7 @@ from .. import io as tbi_io
 from .. import trains as tr
 from .._files.toml import TomlFile, dumps
 from ..bridge import DEFAULT_DAMPING
+from ..simulate import METHODS
 from ..vbi import STANDARD_HALF_GAUGE_M
 from ..errors import InputError
 from ..fe import BeamModel, PointMass, Span, Support, Track
@@ -115,7 +116,7 @@ def read_model(path: str | Path) -> Model:
     sol = f.table(doc, "solver")
     f.check_keys(sol, {"dt", "method"}, table="solver")
     dt = f.get_number(sol, "dt", table="solver", default=None, above=0.0)
-    method = f.get_string(sol, "method", table="solver", default="exact", choices=("exact", "newmark"))
+    method = f.get_string(sol, "method", table="solver", default="exact", choices=METHODS)
 
     trains, refs = {}, {}
     for key, value in f.table(doc, "trains").items():
@@ -296,7 +297,7 @@ def _modes(f: TomlFile, m: dict):
         raise f.error(f"import options not understood: {e}", None, "modes") from None
 
 
-def _catalogue_names() -> list[str]:
+def _catalogue_names() -> tuple[str, ...]:
     return tr.catalogue()
 
 
@@ -320,8 +321,9 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
     A mode-file model needs ``modes_file`` (the path to write in ``[modes] file``).
     """
     doc: dict = {"format": FORMAT, "name": model.name}
-    if model.is_fe:
+    if model.structure is not None:
         beam = model.structure.beam
+        assert beam.supports is not None  # a BeamModel holds a tuple after __post_init__
         structure: dict = {"name": beam.name, "element_size": float(beam.element_size),
                            "min_elements_per_span": int(beam.min_elements_per_span),
                            "span": [_fields(s, _SPAN) for s in beam.spans],
@@ -337,7 +339,7 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
             raise ValueError("model_text: a mode-file model needs modes_file=")
         doc["modes"] = {"file": modes_file}
     z = model.damping
-    doc["dynamics"] = {"damping": [float(v) for v in z] if hasattr(z, "__len__") else float(z),
+    doc["dynamics"] = {"damping": float(z) if isinstance(z, float) else [float(v) for v in z],
                        "max_frequency_hz": float(model.max_frequency_hz)}
     doc["solver"] = {"method": model.method}
     if model.dt is not None:

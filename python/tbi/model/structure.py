@@ -56,8 +56,9 @@ class Structure:
 
     def joints(self) -> list[int]:
         """Indices of the supports that are deck joints."""
-        n = len(self.beam.spans)
-        return [i for i in range(1, n) if not self.beam.supports[i].continuous]
+        n, supports = len(self.beam.spans), self.beam.supports
+        assert supports is not None  # a BeamModel holds a tuple after __post_init__
+        return [i for i in range(1, n) if not supports[i].continuous]
 
     def assemble(self) -> Assembly:
         """Sparse K and M of the beam with the joint springs added (tbi.fe numbering)."""
@@ -119,6 +120,7 @@ _K_SOFT_SUPPORT = 3e8
 def spring_signature(structure: Structure) -> tuple:
     """What a :class:`SpringFamily` must share: the beam without its support stiffnesses."""
     beam = structure.beam
+    assert beam.supports is not None  # a BeamModel holds a tuple after __post_init__
     supports = tuple(dataclasses.replace(s, kz=math.inf) for s in beam.supports)
     return (dataclasses.replace(beam, supports=supports),)
 
@@ -194,7 +196,9 @@ class SpringFamily:
     def solve(self, structure: Structure) -> ModeData:
         if not self.accepts(structure):
             raise ValueError("SpringFamily.solve: the structure differs in more than spring stiffnesses")
-        k, rigid = [], []
+        k: list[float] = []
+        rigid: list[bool] = []
+        assert structure.beam.supports is not None  # a BeamModel holds a tuple after __post_init__
         for s, dofs in zip(structure.beam.supports, self.support_dofs):
             kz = float(s.kz)
             for _ in dofs:
@@ -205,12 +209,12 @@ class SpringFamily:
             js = by_joint.get(j, JointSpring(j))
             k += [js.k_rot, js.k_vert]
             rigid += [False, False]
-        k, rigid = np.asarray(k), np.asarray(rigid)
-        kr = self.k0_r + (self.b.T * k) @ self.b
+        k_all, rigid_all = np.asarray(k), np.asarray(rigid)
+        kr = self.k0_r + (self.b.T * k_all) @ self.b
         mr = self.m_r
         # Rigid supports: exact constraints b·x = 0 on the Ritz coordinates (a penalty would ruin the
         # conditioning), i.e. the problem on the null space of those rows.
-        basis = sla.null_space(self.b[rigid]) if rigid.any() else np.eye(kr.shape[0])
+        basis = sla.null_space(self.b[rigid_all]) if rigid_all.any() else np.eye(kr.shape[0])
         kr = basis.T @ kr @ basis
         mr = basis.T @ mr @ basis
         lam, q = sla.eigh((kr + kr.T) / 2, (mr + mr.T) / 2)
