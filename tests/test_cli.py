@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tbi.cli import main
+from tbi.cli import EXIT_FAIL, main
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "ss25"
 
@@ -40,7 +40,8 @@ def scenario(tmp_path):
 
 
 def test_run_writes_summary_table_and_plot(scenario, tmp_path, capsys):
-    assert main(["run", str(scenario), "-q"]) == 0
+    # HSLM-A1 at 324 km/h gives 6.2 m/s² > 5 m/s²: the check FAILs, so the exit code says so.
+    assert main(["run", str(scenario), "-q"]) == EXIT_FAIL
     out = tmp_path / "out"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["check"]["limit_m_s2"] == 5.0
@@ -63,12 +64,12 @@ def test_run_writes_summary_table_and_plot(scenario, tmp_path, capsys):
 
 
 def test_run_refuses_to_overwrite(scenario, tmp_path, capsys):
-    assert main(["run", str(scenario), "-q"]) == 0
+    assert main(["run", str(scenario), "-q"]) == EXIT_FAIL
     before = (tmp_path / "out" / "summary.json").read_text()
     assert main(["run", str(scenario), "-q"]) == 1
     assert "refusing to overwrite" in capsys.readouterr().err
     assert (tmp_path / "out" / "summary.json").read_text() == before
-    assert main(["run", str(scenario), "-q", "--overwrite"]) == 0
+    assert main(["run", str(scenario), "-q", "--overwrite"]) == EXIT_FAIL
 
 
 def test_single_run_writes_history(scenario, tmp_path):
@@ -88,7 +89,7 @@ def test_single_run_writes_history(scenario, tmp_path):
     (("damping = 0.01", "damping = 1.5"), "field 'bridge.damping'"),
     (("names = [\"HSLM-A1\", \"HSLM-A8\"]", "names = [\"ICE-9\"]"), "no catalogue train matches 'ICE-9'"),
     (("values_kmh = [300.0, 324.0]", "values_kmh = [300.0, -3]"), "field 'speeds.values_kmh'"),
-    (("modes = \"ss25.modes\"", "modes = \"missing.modes\""), "missing.modes"),
+    (("modes = \"ss25.modes\"", "modes = \"missing.modes\""), "field 'bridge.modes': mode file not found"),
     (("title = \"small\"", "title = \"small"), "not valid TOML"),
 ])
 def test_scenario_errors_name_file_line_field(scenario, capsys, edit, fragment):

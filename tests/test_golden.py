@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 import tbi
-from tbi.cli import main
+from tbi.cli import EXIT_FAIL, main
 from conftest import REPO
 
 GOLDEN = Path(__file__).parent / "data" / "golden"
@@ -168,7 +168,7 @@ def test_tbi_run_tlm(tmp_path):
         method = "exact"
     ''')
     out = tmp_path / "out"
-    assert main(["run", str(path), "--out", str(out), "-q"]) == 0
+    assert main(["run", str(path), "--out", str(out), "-q"]) == EXIT_FAIL  # the deck check fails
     _check("tbi_run_tlm", _summary_numbers(out))
 
 
@@ -187,5 +187,5 @@ def test_tbi_run_vbi(tmp_path):
         tail_s = 0.5
     ''')
     out = tmp_path / "out"
-    assert main(["run", str(path), "--out", str(out), "-q"]) == 0
+    assert main(["run", str(path), "--out", str(out), "-q"]) == EXIT_FAIL  # the deck check fails
     _check("tbi_run_vbi", _summary_numbers(out))

@@ -60,7 +60,7 @@ def test_inventory_gives_one_verdict_per_bridge(tmp_path, inventory, capsys):
     cfg = tmp_path / "inv.toml"
     cfg.write_text(config_text(inventory))
     out = tmp_path / "out"
-    assert main(["sweep", str(cfg), "--out", str(out), "-q"]) == 0
+    assert main(["sweep", str(cfg), "--out", str(out), "-q"]) == 3  # two bridges FAIL
     printed = capsys.readouterr().out
     rows = list(csv.DictReader((out / "verdicts.csv").open()))
     assert [r["bridge"] for r in rows] == sorted(SPANS)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import tbi
-from tbi.cli import main
+from tbi.cli import EXIT_FAIL, main
 from tbi.errors import ScenarioError
 from tbi.sweep import SpeedSweep
 from tbi.sweep.config import load_sweep_config
@@ -246,7 +246,7 @@ def test_cli_sweep_on_a_vbi_config(tmp_path, capsys):
                                                                              'names = ["HSLM-A1"]')
     cfg = write_config(tmp_path, text + '[check]\ncomfort = "good"\n')
     out = tmp_path / "out"
-    assert main(["sweep", str(cfg), "--out", str(out), "-q"]) == 0
+    assert main(["sweep", str(cfg), "--out", str(out), "-q"]) == EXIT_FAIL  # the deck check fails
     printed = capsys.readouterr().out
     verdict = json.loads((out / "verdicts.json").read_text())[0]
     assert verdict["comfort_required"] == "good" and verdict["comfort_verdict"] == "PASS"

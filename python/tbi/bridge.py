@@ -259,6 +259,34 @@ class Bridge:
         self._outputs_cache[key] = points
         return points
 
+    def output_coordinates(self, outputs: OutputSpec | Sequence[OutputSpec] | None = None,
+                           track: Track | None = None) -> np.ndarray:
+        """(n_points, 2) plan coordinates x, y [m] of the output points of ``outputs``, in the
+        order of :meth:`output_points` labels: a node's coordinates, a rail point on its rail
+        line, an x on the track axis midway between the two rails."""
+        if outputs is None:
+            outputs = self.point_sets or [0.5 * sum(self.rail_extent())]
+        if isinstance(outputs, (str, float, int, tuple)):
+            outputs = [outputs]
+        track = track or self.default_track()
+        md = self._modes
+        index = {int(n): i for i, n in enumerate(md.node_ids)}
+
+        def on_rail(rail: str, x: float) -> list[float]:
+            idx = [index[int(n)] for n in md.sets[rail].node_ids]
+            return [x, float(np.interp(x, md.coords[idx, 0], md.coords[idx, 1]))]
+
+        rows: list[list[float]] = []
+        for item in outputs:
+            if isinstance(item, str):
+                rows += [md.coords[index[int(n)], :2].tolist() for n in md.sets[item].node_ids]
+            elif isinstance(item, tuple):
+                rows.append(on_rail(str(item[0]), float(item[1])))
+            else:
+                x = float(item)
+                rows.append([x, 0.5 * (on_rail(track.left, x)[1] + on_rail(track.right, x)[1])])
+        return np.asarray(rows, dtype=float).reshape(-1, 2)
+
     def _output_rows(self, item, track: Track) -> tuple[list[str], np.ndarray]:
         md = self._modes
         if isinstance(item, str):

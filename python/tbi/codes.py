@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Sequence
+
 import numpy as np
 
 from . import _core
@@ -52,3 +55,42 @@ def resonance_speeds_kmh(frequency_hz: float, spacing_m: float, orders=(1, 2, 3)
     """Resonance speeds v = f·d/j [km/h] for a regular axle-group spacing ``d`` (e.g. the coach
     length D of an HSLM-A train) and orders j."""
     return [3.6 * frequency_hz * spacing_m / j for j in orders]
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """One predicted resonance speed v = f_i·D/j of a train with regular coach length D.
+
+    ``mode`` is the 1-based mode number i of f_i [Hz], ``order`` the j of the formula."""
+
+    mode: int
+    order: int
+    frequency_hz: float
+    coach_length_m: float
+    train: str = ""
+
+    @property
+    def speed_kmh(self) -> float:
+        return 3.6 * self.frequency_hz * self.coach_length_m / self.order
+
+    @property
+    def label(self) -> str:
+        """The formula with its numbers, e.g. ``f₂·D/3``."""
+        return f"f{_SUBSCRIPT_DIGITS[self.mode]}·D/{self.order}"
+
+    @property
+    def family(self) -> str:
+        """The legend entry shared by every order: ``v = f₂·D/j, D = 25 m (HSLM-A8)``."""
+        who = f" ({self.train})" if self.train else ""
+        return f"v = f{_SUBSCRIPT_DIGITS[self.mode]}·D/j, D = {self.coach_length_m:g} m{who}"
+
+
+_SUBSCRIPT_DIGITS = {i: "".join("₀₁₂₃₄₅₆₇₈₉"[int(c)] for c in str(i)) for i in range(1, 100)}
+
+
+def resonances(frequencies_hz, coach_length_m: float, *, modes: Sequence[int] = (1,),
+               orders: Sequence[int] = (1, 2, 3), train: str = "") -> list[Resonance]:
+    """The resonances v = f_i·D/j of modes ``modes`` (1-based) for orders ``orders``."""
+    f = np.asarray(frequencies_hz, dtype=float).ravel()
+    return [Resonance(mode=i, order=j, frequency_hz=float(f[i - 1]), coach_length_m=float(coach_length_m), train=train)
+            for i in modes if i <= f.size for j in orders]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
+import warnings
 from pathlib import Path
 
 HELP = "compare a model with measured passages (errors, alignment, where it fails)"
@@ -37,7 +38,6 @@ def add_common(parser) -> None:
     parser.add_argument("model", help="model file (.toml) or mode file")
     parser.add_argument("measured", nargs="+", help="passage sidecar(s), HDF5 archive(s) or folder(s)")
     parser.add_argument("--out", help="write report.md, JSON and plots into this folder")
-    parser.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
     parser.add_argument("--band", nargs=2, type=float, metavar=("LOW", "HIGH"),
                         help="comparison band [Hz] (default: 0 and the EN 1990 cut-off max(30, 1.5 f1, f3))")
     parser.add_argument("--sensors", help="comma-separated sensor ids to compare (default: all simulated)")
@@ -46,6 +46,18 @@ def add_common(parser) -> None:
                         help="search the entry time within ± S seconds of the sidecar's (default 0.5)")
     parser.add_argument("--no-plots", action="store_true", help="with --out: skip the plots")
     parser.add_argument("--overwrite", action="store_true", help="replace existing output files")
+
+
+def plots_wanted(args) -> bool:
+    """Plots unless ``--no-plots``; without matplotlib, none and one warning (the tables are written)."""
+    from .._plotting import INSTALL_HINT, matplotlib_available
+
+    if args.no_plots:
+        return False
+    if not matplotlib_available():
+        warnings.warn(f"plots skipped: matplotlib is not installed ({INSTALL_HINT})", stacklevel=2)
+        return False
+    return True
 
 
 def processing_from(args):
@@ -69,15 +81,15 @@ def run(args) -> int:
     else:
         print(cmp.report())
     if args.out:
-        files = write_compare_outputs(cmp, args.out, overwrite=args.overwrite, plots=not args.no_plots)
+        files = write_compare_outputs(cmp, args.out, overwrite=args.overwrite, plots=plots_wanted(args))
         print(f"results in {args.out}: " + ", ".join(Path(p).name for p in files.values()), file=sys.stderr)
     return 0
 
 
-def register(subparsers) -> None:
+def register(subparsers, common: list) -> None:
     import argparse
 
-    p = subparsers.add_parser("compare", help=HELP, description=DESCRIPTION,
+    p = subparsers.add_parser("compare", help=HELP, description=DESCRIPTION, parents=common,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common(p)
     p.set_defaults(func=run)

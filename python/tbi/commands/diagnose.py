@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from .compare import add_common, load_model_arg, processing_from
+from .compare import add_common, load_model_arg, plots_wanted, processing_from
 
 HELP = "find the physical effect the model misses (and with --apply add it until nothing is left)"
 DESCRIPTION = """\
@@ -54,12 +54,18 @@ def run(args) -> int:
     effects = [get_effect(e.strip()) for e in args.effects.split(",")] if args.effects else catalogue()
     sensors = [s.strip() for s in args.sensors.split(",")] if args.sensors else None
 
+    from .._progress import Progress
+
+    rounds: dict[int, Progress] = {}
+
     def progress(r, k, n, name):
-        if not args.quiet and sys.stderr.isatty():
-            sys.stderr.write(f"\r  round {r + 1}: {k}/{n} candidates fitted ({name})        ")
-            if k == n:
-                sys.stderr.write("\n")
-            sys.stderr.flush()
+        # One bar (terminal, notebook) or rate-limited lines with ETA (a log) per round.
+        if r not in rounds:
+            rounds[r] = Progress(n, desc=f"round {r + 1}", unit="candidate", enabled=not args.quiet)
+        bar = rounds[r]
+        bar.update(k - bar.done, note=f"{name} fitted")
+        if k == n:
+            bar.close()
 
     from ..compare.compare import prepare_dataset
 
@@ -76,7 +82,7 @@ def run(args) -> int:
         print(text_report(diag))
     written = []
     if args.out:
-        files = write_diagnosis_outputs(diag, args.out, overwrite=args.overwrite, plots=not args.no_plots)
+        files = write_diagnosis_outputs(diag, args.out, overwrite=args.overwrite, plots=plots_wanted(args))
         written += [Path(p).name for p in files.values()]
     target = args.write_model or (Path(args.out) / "model_revised.toml" if args.out and args.apply else None)
     if target is not None:
@@ -89,10 +95,10 @@ def run(args) -> int:
     return 0
 
 
-def register(subparsers) -> None:
+def register(subparsers, common: list) -> None:
     import argparse
 
-    p = subparsers.add_parser("diagnose", help=HELP, description=DESCRIPTION,
+    p = subparsers.add_parser("diagnose", help=HELP, description=DESCRIPTION, parents=common,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common(p)
     p.add_argument("--apply", action="store_true", help="add the best accepted effect and repeat until none is left")
@@ -104,5 +110,4 @@ def register(subparsers) -> None:
                    help="resolve the added stiffness / added-mass effects into the FE model's E / density "
                         "(tbi.update) and add that revision to the ledger (beam FE models)")
     p.add_argument("--plugin", action="append", metavar="FILE.py", help="import a file that registers user effects")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)

@@ -3,6 +3,7 @@ records stored as they finish, envelopes, EN 1990 A2 verdicts and a report (docs
 
 from __future__ import annotations
 
+import json
 import sys
 
 HELP = """\
@@ -10,20 +11,20 @@ Run a sweep configuration: every train of the fleet at every speed on every brid
 file, or a folder of them as an inventory). Each finished run is stored at once in
 OUT/records/ (atomically), so a sweep stopped by Ctrl-C or killed resumes with --resume
 without recomputing or duplicating anything. At the end: max_response.csv, verdicts.csv/json
-(one row per bridge), summary.json, peaks_<bridge>.npz, plots/ and report.md.
+(one row per bridge), summary.json, peaks_<bridge>.npz, report.md and plots/ (plots need
+matplotlib; without it they are skipped with a warning). Exit code 3 when a bridge FAILs.
 """
 
 
-def register(subparsers) -> None:
+def register(subparsers, common: list) -> None:
     p = subparsers.add_parser("sweep", help="trains x speeds (x bridges): stored records, envelopes, verdicts",
-                              description=HELP)
+                              description=HELP, parents=common)
     p.add_argument("config", help="sweep configuration (TOML), see docs/sweeps.md")
     p.add_argument("--out", help="results folder (default: [results] dir of the config, else ./out beside it)")
     p.add_argument("--resume", action="store_true", help="continue the sweep stored in the results folder")
     p.add_argument("--overwrite", action="store_true", help="delete the records in the results folder first")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://scheduler:8786")
     p.add_argument("--threads", type=int, help="threads on this machine (default: [execution] threads, else all cores)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar; print only the verdicts")
     p.set_defaults(func=cmd_sweep)
 
 
@@ -39,6 +40,18 @@ def cmd_sweep(args) -> int:
         print("tbi sweep: interrupted; the finished runs are stored: run again with --resume to finish",
               file=sys.stderr)
         return 130
+    from ..cli import check_failed
+
+    failed = any(check_failed(c) for c in outcome.checks.values())
+    if args.json:
+        from ..cli import _json_default
+
+        print(json.dumps({"out": str(outcome.out), "checks": outcome.checks,
+                          "files": {k: str(v) for k, v in outcome.files.items()},
+                          "runs": {"total": outcome.runs_total, "stored_before": outcome.runs_stored_before,
+                                   "computed": outcome.runs_computed}, "elapsed_s": outcome.elapsed_s},
+                         indent=1, default=_json_default))
+        return 3 if failed else 0
     if not args.quiet:
         print(f"  {outcome.runs_computed} runs computed, {outcome.runs_stored_before} resumed, "
               f"{outcome.elapsed_s:.1f} s", file=sys.stderr)
@@ -55,5 +68,6 @@ def cmd_sweep(args) -> int:
                   f"max car-body acceleration {c['max_car_body_acceleration_m_s2']:.3f} m/s² — {c['train']} at "
                   f"{c['speed_kmh']:g} km/h; max ΔP/P̄ {u['max_wheel_unloading']:.3f} ({u['train']} at "
                   f"{u['speed_kmh']:g} km/h)")
-    print(f"results in {outcome.out}: report.md, verdicts.csv, max_response.csv, summary.json, plots/")
-    return 0
+    names = sorted({p.name if p.parent == outcome.out else f"{p.parent.name}/" for p in outcome.files.values()})
+    print(f"results in {outcome.out}: " + ", ".join(names))
+    return 3 if failed else 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import logging
+import warnings
 from typing import Literal, cast
 from pathlib import Path
 
@@ -27,12 +28,13 @@ OUTPUT_FILES = ("updated_model.toml", "updated.modes", "modes_before_after.csv",
                 "sensitivity.csv", "summary.json", "objective_history.png", "modes_before_after.png")
 
 
-def register(subparsers) -> None:
+def register(subparsers, common: list) -> None:
     """Add the ``update`` subcommand."""
     import argparse
 
     p = subparsers.add_parser("update", help="update a beam model to measured modes (frequencies + MAC)",
-                              description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter,
+                              parents=common)
     p.add_argument("model", help="beam-model TOML file with [[variable]] tables")
     p.add_argument("measured", help="measured modes: .toml (tbi.measured-modes/1) or .uff/.unv (UFF 2411+55)")
     p.add_argument("--out", help="results folder (default: <model>_update beside the model file)")
@@ -105,9 +107,17 @@ def run_update(args) -> int:
                                "g_before": r.before.g, "g_after": r.after.g, "converged": r.converged,
                                "constraints_met": r.constraints_met} for r in results]}
     files["summary.json"].write_text(json.dumps(summary, indent=2), encoding="utf-8")
-    plots.objective_history(results, files["objective_history.png"], overwrite=True)
-    plots.before_after(main, files["modes_before_after.png"], overwrite=True)
+    from .._plotting import INSTALL_HINT, matplotlib_available
 
+    if matplotlib_available():
+        plots.objective_history(results, files["objective_history.png"], overwrite=True)
+        plots.before_after(main, files["modes_before_after.png"], overwrite=True)
+    else:
+        warnings.warn(f"plots skipped: matplotlib is not installed ({INSTALL_HINT})", stacklevel=2)
+
+    if args.json:
+        print(json.dumps({"out": str(out), **summary}, indent=1))
+        return 0
     for r in results:
         print(r.summary())
     print(f"results in {out}")

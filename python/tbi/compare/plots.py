@@ -1,4 +1,4 @@
-"""Plots of a comparison and of a diagnosis (matplotlib, Agg; written as PNG files).
+"""Plots of a comparison and of a diagnosis (matplotlib figures made without pyplot; written as PNG files).
 
 * :func:`overlay` — measured and model signals of one passage, per sensor, with the residual
   under each and the noise floor band; the time windows shaded.
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plot import _pyplot
+from .._plotting import pyplot_free as _pyplot
 from .metrics import window_masks
 
 WINDOW_COLOURS = {"entry": "#fde0c5", "on bridge": "#facba6", "exit": "#f8b58b", "free decay": "#e0f0e3"}

@@ -51,6 +51,8 @@ def read(path: str | os.PathLike, *, format: str = "auto", **options) -> ModeDat
     """Read modes from ``path`` in ``format``: "tbi" (native), "ansys", "abaqus",
     "calculix", "uff" or "rst"; "auto" = native for .modes/.tbi files."""
     path = Path(path)
+    if not path.is_file():
+        raise ModeFileError("no such file" if not path.exists() else "a folder, not a mode file", file=str(path))
     fmt = format
     if fmt == "auto":
         if path.suffix.lower() in _NATIVE_SUFFIXES:

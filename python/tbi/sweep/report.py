@@ -20,11 +20,13 @@ import csv
 import io
 import json
 import logging
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from .. import codes
+from ..errors import TbiWarning
 from .result import realisation_statistics
 from .store import write_atomic
 
@@ -34,17 +36,24 @@ log = logging.getLogger(__name__)
 RESONANCE_ORDERS = (1, 2, 3, 4)
 
 
-def resonances(sweep, plan_job) -> dict[str, list[float]]:
-    """Predicted resonance speeds v = f_i·d/j [km/h] of the first two modes for the train that
-    governs the check, d its coach length (HSLM-A trains; others have no single d)."""
+def resonances(sweep, plan_job) -> list[codes.Resonance]:
+    """Predicted resonance speeds v = f_i·D/j [km/h] of the first two modes (i = 1, 2) and the
+    orders :data:`RESONANCE_ORDERS` for the train that governs the check, D its coach length
+    (HSLM-A trains; others have no single D)."""
     gov = sweep.governing()["train"]
     spec = next(t for t in plan_job.trains if t.name == gov)
     d = spec.coach_length_m()
     if d is None:
-        return {}
-    f = np.asarray(sweep.meta["frequencies_hz"])
-    return {f"f{i + 1}·D/j ({gov})": codes.resonance_speeds_kmh(float(f[i]), d, RESONANCE_ORDERS)
-            for i in range(min(2, f.size))}
+        return []
+    return codes.resonances(sweep.meta["frequencies_hz"], d, modes=(1, 2), orders=RESONANCE_ORDERS, train=gov)
+
+
+def resonance_table(found: list[codes.Resonance]) -> dict[str, list[float]]:
+    """The resonance speeds [km/h] by family, ``"f2·D/j (HSLM-A8)"``, in the order j."""
+    table: dict[str, list[float]] = {}
+    for r in found:
+        table.setdefault(f"f{r.mode}·D/j ({r.train})", []).append(r.speed_kmh)
+    return table
 
 
 def _csv(rows: list[dict]) -> str:
@@ -107,7 +116,9 @@ def point_rows(sweep) -> list[dict]:
     for k, label in enumerate(sweep.labels):
         ia, ja = divmod(int(np.argmax(sweep.max_acceleration[:, :, k])), n_v)
         idd, jd = divmod(int(np.argmax(sweep.max_displacement[:, :, k])), n_v)
-        rows.append({"point": label, "max_acceleration_m_s2": float(sweep.max_acceleration[ia, ja, k]),
+        where = {} if sweep.point_xy_m is None else {"x_m": float(sweep.point_xy_m[k, 0]),
+                                                     "y_m": float(sweep.point_xy_m[k, 1])}
+        rows.append({"point": label, **where, "max_acceleration_m_s2": float(sweep.max_acceleration[ia, ja, k]),
                      "acc_train": sweep.train_names[ia], "acc_speed_kmh": float(sweep.speeds_kmh[ja]),
                      "max_displacement_m": float(sweep.max_displacement[idd, jd, k]),
                      "disp_train": sweep.train_names[idd], "disp_speed_kmh": float(sweep.speeds_kmh[jd])})
@@ -115,17 +126,17 @@ def point_rows(sweep) -> list[dict]:
 
 
 def write_reports(outcome, plan) -> dict[str, Path]:
-    """Write every results file of a finished sweep; returns them by name."""
-    from ..plot import envelope
-
-    from .plots import vlim_envelope
+    """Write every results file of a finished sweep; returns them by name. The tables,
+    verdicts, summary and report are written first; then the plots, skipped with one
+    :class:`~tbi.errors.TbiWarning` when matplotlib is not installed."""
+    from .._plotting import INSTALL_HINT, matplotlib_available
 
     cfg, out = outcome.config, outcome.out
     limit = cfg.limit()
     files: dict[str, Path] = {}
-    plots = out / "plots"
-    plots.mkdir(exist_ok=True)
+    plotting = matplotlib_available()
     rows, verdicts, per_bridge = [], [], {}
+    plot_jobs = []
     for name, sweep in outcome.results.items():
         check = outcome.checks[name]
         for r in sweep.table():
@@ -154,14 +165,11 @@ def write_reports(outcome, plan) -> dict[str, Path]:
         if sweep.realisations is not None:
             # The envelopes are of the check's statistic over the realisations: say which.
             title += f" ({cfg.statistic} of {sweep.meta['realisations']} irregularity realisations)"
-        files[f"speed plot {name}"] = envelope(sweep, plots / f"{name}_speed.png", limit_m_s2=limit,
-                                               title=title, resonances_kmh=res, overwrite=True)
-        files[f"vlim plot {name}"] = vlim_envelope(sweep, plots / f"{name}_vlim.png", limit_m_s2=limit,
-                                                   title=title, resonances_kmh=res)
+        plot_jobs.append((name, sweep, title, res))
         daf = sweep.daf()
         per_bridge[name] = {
             "check": {"track": cfg.track_type, "statistic": cfg.statistic, **check},
-            "resonance_speeds_kmh": res,
+            "resonance_speeds_kmh": resonance_table(res),
             "envelope": {"speed_kmh": sweep.speeds_kmh.tolist(),
                          "max_acceleration_m_s2": sweep.envelope_acceleration().tolist(),
                          "max_acceleration_vs_vlim_m_s2": sweep.envelope_vs_vlim().tolist(),
@@ -190,7 +198,22 @@ def write_reports(outcome, plan) -> dict[str, Path]:
     files["summary"] = out / "summary.json"
     write_atomic(files["summary"], json.dumps(summary, indent=1))
     files["report"] = out / "report.md"
-    write_atomic(files["report"], markdown(outcome, verdicts, per_bridge))
+    write_atomic(files["report"], markdown(outcome, verdicts, per_bridge, plots=plotting))
+    if not plotting:
+        warnings.warn(f"plots skipped: matplotlib is not installed ({INSTALL_HINT}); the tables and the "
+                      "report are complete", TbiWarning, stacklevel=2)
+        return files
+    from ..plot import envelope
+    from .plots import vlim_envelope
+
+    plots = out / "plots"
+    plots.mkdir(exist_ok=True)
+    for name, sweep, title, res in plot_jobs:
+        files[f"speed plot {name}"] = plots / f"{name}_speed.png"
+        envelope(sweep, files[f"speed plot {name}"], limit_m_s2=limit, title=title, resonances=res, overwrite=True)
+        files[f"vlim plot {name}"] = plots / f"{name}_vlim.png"
+        vlim_envelope(sweep, files[f"vlim plot {name}"], limit_m_s2=limit, title=title, resonances=res,
+                      overwrite=True)
     return files
 
 
@@ -271,7 +294,7 @@ def _statistics_table(sweep) -> list[str]:
     return lines
 
 
-def markdown(outcome, verdicts: list[dict], per_bridge: dict) -> str:
+def markdown(outcome, verdicts: list[dict], per_bridge: dict, *, plots: bool = True) -> str:
     cfg = outcome.config
     v = cfg.speeds_kmh
     lines = [f"# {cfg.title}", "",
@@ -315,5 +338,9 @@ def markdown(outcome, verdicts: list[dict], per_bridge: dict) -> str:
                 f"{k}: {', '.join(f'{s:.0f}' for s in vals)} km/h" for k, vals in b["resonance_speeds_kmh"].items())]
         for w in b["warnings"]:
             lines += ["", f"> warning [{w['code']}]: {w['message']}"]
-        lines += ["", f"![speed envelope](plots/{name}_speed.png)", "", f"![V_lim envelope](plots/{name}_vlim.png)"]
+        if plots:
+            lines += ["", f"![speed envelope](plots/{name}_speed.png)", "",
+                      f"![V_lim envelope](plots/{name}_vlim.png)"]
+        else:
+            lines += ["", "Plots not drawn: matplotlib is not installed."]
     return "\n".join(lines) + "\n"

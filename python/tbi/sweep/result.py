@@ -29,6 +29,7 @@ class SpeedSweep:
     realisations : {"max_acceleration": (n_trains, n_speeds, n_real, n_points), ...} or None;
         VBI sweeps add "max_car_body_acceleration" and "max_wheel_unloading", (n_trains,
         n_speeds, n_real).
+    point_xy_m : (n_points, 2) plan coordinates x, y [m] of the output points, or None.
     vehicle : VBI only: {"max_car_body_acceleration": (n_trains, n_speeds) max |a| over the
         train's car bodies [m/s²], "max_wheel_unloading": (n_trains, n_speeds) max ΔP/P̄ over its
         wheels [-]}, the same statistic over realisations as the deck peaks; None for moving loads.
@@ -46,6 +47,7 @@ class SpeedSweep:
     static_displacement: np.ndarray | None = None
     realisations: dict[str, np.ndarray] | None = None
     vehicle: dict[str, np.ndarray] | None = None
+    point_xy_m: np.ndarray | None = None
 
     # ------------------------------------------------------------------ envelopes
     def envelope_acceleration(self) -> np.ndarray:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import logging
 import os
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +16,7 @@ from typing import Callable
 import numpy as np
 
 from .. import _core
+from .._progress import Progress
 from ..bridge import Track
 from ..indices import comfort_level, unloading_verdict
 from .config import SweepConfig, load_sweep_config
@@ -86,29 +86,6 @@ def record_of(key: RunKey, acc, disp, n_steps: int, t_exit: float, model: str, c
     return rec
 
 
-class _Progress:
-    """A progress bar with ETA on stderr (tqdm) when it is a terminal."""
-
-    def __init__(self, total: int, done: int, enabled: bool):
-        self.bar = None
-        if enabled and sys.stderr.isatty():
-            try:
-                from tqdm import tqdm
-
-                self.bar = tqdm(total=total, initial=done, unit="run", desc="sweep", dynamic_ncols=True,
-                                smoothing=0.1)
-            except ImportError:
-                log.info("pip install tqdm for a progress bar")
-
-    def update(self) -> None:
-        if self.bar is not None:
-            self.bar.update(1)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
 def run_sweep(config: SweepConfig | str | os.PathLike, out: str | os.PathLike | None = None, *, resume: bool = False,
               overwrite: bool = False, dask=None, threads: int | None = None, progress: bool = True,
               on_record: Callable[[dict], None] | None = None, report: bool = True, store: bool = True,
@@ -154,7 +131,7 @@ def run_sweep(config: SweepConfig | str | os.PathLike, out: str | os.PathLike | 
     outcome = SweepOutcome(config=cfg, out=out, plan=plan, runs_total=len(keys), runs_stored_before=len(done))
     if done:
         log.info("%s: %d of %d runs already stored; computing %d", out, len(done), len(keys), len(pending))
-    bar = _Progress(len(keys), len(done), progress)
+    bar = Progress(len(keys), done=len(done), desc="sweep", enabled=progress)
 
     def store_record(key: RunKey, *result) -> None:
         rec = record_of(key, *result[:4], cfg.model, *result[4:])
@@ -280,7 +257,8 @@ def assemble(plan: SweepPlan, name: str, read: Callable[[RunKey], dict], *, stat
     return SpeedSweep(train_names=[t.name for t in job.trains], speeds_kmh=np.asarray(plan.speeds_kmh),
                       labels=compiled.labels, max_acceleration=stat_a, max_displacement=stat_d,
                       warnings=[tuple(w) for w in warnings], meta=meta, static_displacement=static,
-                      realisations=samples if n_r > 1 else None, vehicle=vehicle)
+                      realisations=samples if n_r > 1 else None, vehicle=vehicle,
+                      point_xy_m=b.output_coordinates(job.outputs, job.track))
 
 
 #: The vehicle indices of a VBI run in :func:`vehicle_indices`, in order.

@@ -1,4 +1,4 @@
-"""Plots of a model update (matplotlib, Agg): objective history; before/after per mode (seed 000 Figs. 6–8)."""
+"""Plots of a model update (matplotlib figures made without pyplot): objective history; before/after per mode (seed 000 Figs. 6–8)."""
 
 from __future__ import annotations
 
@@ -8,18 +8,8 @@ from typing import Sequence
 
 import numpy as np
 
+from .._plotting import pyplot_free as _pyplot
 from .result import UpdateResult
-
-
-def _pyplot():
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ImportError("plots need matplotlib: pip install 'tbi[plot]'") from e
-    return plt
 
 
 def _checked_path(path: str | os.PathLike, overwrite: bool) -> Path:
