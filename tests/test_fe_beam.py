@@ -374,7 +374,7 @@ def test_en1991_frequency_limit():
     assert en1991_max_frequency_hz([2.0, 3.0, 4.0]) == 30.0
     assert en1991_max_frequency_hz([25.0, 26.0, 27.0]) == 37.5
     model = BeamModel(spans=(deck(),))
-    md = model.solve(max_frequency_hz="en1991", damping=0.01)
+    md = model.solve(max_frequency_hz="en1990", damping=0.01)
     limit = en1991_max_frequency_hz(md.frequencies_hz[:3])
     assert md.frequencies_hz[-1] <= limit
     assert model.solve(n_modes=md.n_modes + 1).frequencies_hz[-1] > limit

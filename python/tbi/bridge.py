@@ -153,8 +153,12 @@ class Bridge:
     def with_modes(self, modes: Iterable[int] | None = None, *, max_frequency_hz: float | None = None,
                    cutoff: str | None = None) -> "Bridge":
         """Keep a subset of the modes: by 0-based index, up to ``max_frequency_hz``, or with
-        ``cutoff="en1990"`` those up to max(30 Hz, 1.5 f₁, f₃)."""
+        ``cutoff="en1990"`` those up to max(30 Hz, 1.5 f₁, f₃) (``"en1991"``, the former
+        spelling, is accepted with a DeprecationWarning)."""
+        from .codes import cutoff_name
+
         f = self.frequencies_hz
+        cutoff = cutoff_name(cutoff, "cutoff")  # type: ignore[assignment]
         if cutoff == "en1990":
             from .codes import mode_cutoff_hz
 
@@ -313,6 +317,23 @@ class Bridge:
         a, b = self._core.rail_extent(rail)
         if not (a <= x <= b):
             raise ValueError(f"outputs: x = {x} m is outside rail line {rail!r} [{a}, {b}] m")
+
+    def modes_complete_to_hz(self) -> float | None:
+        """The frequency [Hz] below which the retained modes are every mode of :attr:`modes`
+        (the lowest frequency left out), or None if none was left out."""
+        dropped = np.setdiff1d(np.arange(self._modes.n_modes), self._mode_index)
+        return float(np.min(self._modes.frequencies_hz[dropped])) if dropped.size else None
+
+    def code_warnings(self, warnings: Sequence[tuple[str, str]]) -> list[tuple[str, str]]:
+        """The core's code-rule ``(code, message)`` warnings of a run on this bridge, less a
+        ``modes-below-cutoff`` that the mode selection answers: the highest retained mode is
+        below the EN 1990 cut-off, but the modes were cut from data that has a mode above the
+        cut-off, and every mode up to the cut-off is kept (e.g. ``with_modes(cutoff="en1990")``)."""
+        from .codes import mode_cutoff_hz
+
+        complete_to = self.modes_complete_to_hz()
+        answered = complete_to is not None and complete_to > mode_cutoff_hz(self.frequencies_hz)
+        return [(str(c), str(m)) for c, m in warnings if not (answered and c == "modes-below-cutoff")]
 
     def __repr__(self) -> str:
         f = ", ".join(f"{v:.3g}" for v in self.frequencies_hz[:6])

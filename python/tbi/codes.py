@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -23,6 +24,23 @@ def acceleration_limit(track: str) -> float:
     if track not in limits:
         raise ValueError(f"track: {track!r}, expected one of {sorted(limits)}")
     return limits[track]
+
+
+#: The name of the EN 1990 A2.4.4.2.1(5) mode and filter cut-off max(30 Hz, 1.5 f₁, f₃) wherever a
+#: parameter or a file takes a code rule instead of a number.
+EN1990_CUTOFF = "en1990"
+#: The former spelling of :data:`EN1990_CUTOFF`, still accepted with a DeprecationWarning.
+_DEPRECATED_CUTOFF = "en1991"
+
+
+def cutoff_name(value: object, field: str) -> object:
+    """``value`` with the deprecated spelling ``"en1991"`` of the EN 1990 cut-off replaced by
+    ``"en1990"`` (and a DeprecationWarning naming ``field``); anything else unchanged."""
+    if value == _DEPRECATED_CUTOFF:
+        warnings.warn(f"{field}: 'en1991' is deprecated, write 'en1990' (the cut-off max(30 Hz, 1.5 f1, f3) is "
+                      "the rule of EN 1990 A2.4.4.2.1(5))", DeprecationWarning, stacklevel=3)
+        return EN1990_CUTOFF
+    return value
 
 
 def mode_cutoff_hz(frequencies_hz) -> float:

@@ -60,7 +60,8 @@ def draw_resonances(ax: Axes, resonances: Sequence[Resonance], v_min: float, v_m
     """Vertical lines at the resonance speeds within [v_min, v_max] km/h, each labelled with its
     formula (f₂·D/3), one legend entry per mode (with D and the train when they are one)."""
     transform = ax.get_xaxis_transform()
-    shown = [r for r in resonances if v_min <= r.speed_kmh <= v_max]
+    slack = 1e-6 * max(abs(v_min), abs(v_max))  # a resonance at the last speed stays in despite round-off
+    shown = [r for r in resonances if v_min - slack <= r.speed_kmh <= v_max + slack]
     sources: dict[int, set[tuple[float, str]]] = {}
     for r in shown:
         sources.setdefault(r.mode, set()).add((r.coach_length_m, r.train))

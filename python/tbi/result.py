@@ -9,14 +9,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from ._repr import ShortRepr, describe
 
 if TYPE_CHECKING:
     from .indices import DynamicAmplification
     from .vehicle_response import VehicleResponse
 
 
-@dataclass
-class PassageResult:
+@dataclass(repr=False)
+class PassageResult(ShortRepr):
     """Response of one train passage.
 
     Arrays are ``(n_steps, n_points)`` at times ``t`` (t[0] = 0: the first axle at the start of
@@ -57,6 +58,21 @@ class PassageResult:
     @property
     def speed_kmh(self) -> float:
         return 3.6 * self.speed_m_s
+
+    def _summary_items(self) -> list[tuple[str, str]]:
+        dt = self.meta.get("dt")
+        items = [("", f"{self.meta.get('train', '?')} at {self.speed_kmh:.4g} km/h"),
+                 ("model", str(self.meta.get("model", "?"))),
+                 ("steps", f"{self.t.size}" + (f" × {1e3 * float(dt):g} ms" if dt else "")),
+                 ("points", describe(list(self.labels)) if len(self.labels) > 4 else repr(list(self.labels))),
+                 ("max |a|", f"{float(np.max(np.abs(self.acceleration))):.4g} m/s²" if self.acceleration.size else "—"),
+                 ("max |w|", f"{1e3 * float(np.max(np.abs(self.displacement))):.4g} mm"
+                  if self.displacement.size else "—")]
+        if self.vehicle is not None:
+            items.append(("vehicle", "VehicleResponse(…)"))
+        if self.warnings:
+            items.append(("warnings", ", ".join(c for c, _ in self.warnings)))
+        return items
 
     @property
     def dt(self) -> float:

@@ -5,7 +5,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from scipy import signal as _sig
 
 #: Order of the Butterworth low-pass applied (as a zero-phase forward-backward filter, so the
 #: effective order is twice this and the peaks are not shifted in time).
@@ -19,7 +18,10 @@ def lowpass(x: np.ndarray, cutoff_hz: float, dt: float, *, axis: int = 0) -> np.
     max(30 Hz, 1.5 f₁, f₃); filtering the computed acceleration at that frequency removes the
     content of the higher modes kept for the displacement response.
     """
-    return _sig.sosfiltfilt(_butterworth(float(cutoff_hz), float(dt)), x, axis=axis)
+    # scipy.signal is imported here, not with tbi: it alone costs most of `import tbi`.
+    from scipy.signal import sosfiltfilt
+
+    return sosfiltfilt(_butterworth(float(cutoff_hz), float(dt)), x, axis=axis)
 
 
 @lru_cache(maxsize=64)
@@ -27,4 +29,6 @@ def _butterworth(cutoff_hz: float, dt: float) -> np.ndarray:
     nyquist = 0.5 / dt
     if not 0 < cutoff_hz < nyquist:
         raise ValueError(f"lowpass cutoff {cutoff_hz} Hz must be in (0, {nyquist:g}) Hz (Nyquist for dt = {dt} s)")
-    return _sig.butter(LOWPASS_ORDER, cutoff_hz, btype="low", fs=1.0 / dt, output="sos")
+    from scipy.signal import butter
+
+    return butter(LOWPASS_ORDER, cutoff_hz, btype="low", fs=1.0 / dt, output="sos")

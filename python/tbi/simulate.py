@@ -112,6 +112,7 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
         left_rail=track.left, right_rail=track.right, left_share=share, speed=v, dt=float(dt),
         method=method, gamma=float(gamma), beta=float(beta), tail_s=float(tail_s),
         record_modal=record_modal or lowpass_hz is not None, x_start=x_start)
+    raw["warnings"] = bridge.code_warnings(raw["warnings"])
     for code, message in raw["warnings"]:
         _warnings.warn(f"[{code}] {message}", TbiWarning, stacklevel=2)
     n = raw["n_steps"]

@@ -97,6 +97,7 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
         dt=float(dt), gamma=float(gamma), beta=float(beta), tail_s=float(tail_s), x_start=x_start,
         half_gauge=half, record_modal=record_modal or lowpass_hz is not None, record_vehicle=record_vehicle,
         irregularity=profile)
+    raw["warnings"] = bridge.code_warnings(raw["warnings"])
     for code, message in raw["warnings"]:
         _warnings.warn(f"[{code}] {message}", TbiWarning, stacklevel=3)
     acc, acc_raw, cutoff = raw["acceleration"], None, None

@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from ._repr import ShortRepr
 
 from . import indices
 from .codes import COMFORT_LEVELS
@@ -16,8 +17,8 @@ from .indices.sperling import LOWEST_FREQUENCY_HZ
 RIGHT, LEFT = 0, 1
 
 
-@dataclass
-class VehicleResponse:
+@dataclass(repr=False)
+class VehicleResponse(ShortRepr):
     """Response of a multibody train during one passage, sampled at the result's ``t``.
 
     Attributes

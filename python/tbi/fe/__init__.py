@@ -10,7 +10,7 @@ Example
 -------
 >>> from tbi.fe import BeamModel, Span
 >>> deck = Span(length=25.0, EI=5.94e10, GJ=3.0e10, m=15000.0, Im=1.2e5)
->>> modes = BeamModel(spans=(deck,)).solve(max_frequency_hz="en1991", damping=0.01)
+>>> modes = BeamModel(spans=(deck,)).solve(max_frequency_hz="en1990", damping=0.01)
 """
 
 from .assembly import Assembly, assemble

@@ -345,7 +345,7 @@ class BeamModel:
         return assembly.assemble(self)
 
     def solve(self, *, n_modes: int | None = None,
-              max_frequency_hz: float | Literal["en1991"] | None = None,
+              max_frequency_hz: float | Literal["en1990", "en1991"] | None = None,
               damping: float | Sequence[float] | None = None) -> ModeData:
         """Mass-normalised modes as a ModeData (see :func:`tbi.fe.modes.solve_modes`)."""
         return modes.solve_modes(self, n_modes=n_modes, max_frequency_hz=max_frequency_hz, damping=damping)

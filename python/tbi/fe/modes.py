@@ -199,7 +199,7 @@ def _damping_array(damping: float | Sequence[float] | None, n: int) -> np.ndarra
 
 
 def solve_modes(model: BeamModel, *, n_modes: int | None = None,
-                max_frequency_hz: float | Literal["en1991"] | None = None,
+                max_frequency_hz: float | Literal["en1990", "en1991"] | None = None,
                 damping: float | Sequence[float] | None = None) -> ModeData:
     """Mass-normalised natural modes of ``model``.
 
@@ -207,8 +207,9 @@ def solve_modes(model: BeamModel, *, n_modes: int | None = None,
     ----------
     model : BeamModel
     n_modes : number of lowest modes to return; or
-    max_frequency_hz : every mode with f ≤ this [Hz]; ``"en1991"`` applies the code rule
-        f ≤ max(30 Hz, 1.5 f₁, f₃) (:func:`en1991_max_frequency_hz`). Give exactly one.
+    max_frequency_hz : every mode with f ≤ this [Hz]; ``"en1990"`` applies the code rule
+        f ≤ max(30 Hz, 1.5 f₁, f₃) of EN 1990 A2.4.4.2.1(5) (:func:`en1991_max_frequency_hz`;
+        the former spelling ``"en1991"`` is accepted with a DeprecationWarning). Give exactly one.
     damping : modal damping ratio ζ [-], a scalar for every mode or one value per mode;
         stored in ``ModeData.damping`` (None: not given).
 
@@ -222,14 +223,24 @@ def solve_modes(model: BeamModel, *, n_modes: int | None = None,
     if n_modes is not None and (isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer))
                                 or n_modes < 1):
         raise InputError(f"must be an integer >= 1, got {n_modes!r}", field="n_modes")
+    from .._threads import small_problem_threads
+    from ..codes import cutoff_name
+
+    max_frequency_hz = cutoff_name(max_frequency_hz, "max_frequency_hz")  # type: ignore[assignment]
+    with small_problem_threads():
+        return _solve_modes(model, n_modes, max_frequency_hz, damping)
+
+
+def _solve_modes(model: BeamModel, n_modes: int | None, max_frequency_hz: float | str | None,
+                 damping: float | Sequence[float] | None) -> ModeData:
     t0 = time.perf_counter()
     asm = model.assemble()
-    if max_frequency_hz == "en1991":
+    if max_frequency_hz == "en1990":
         lam3, _ = solve_eigenproblem(asm, n_modes=min(3, asm.free.size - 1))
         max_frequency_hz = en1991_max_frequency_hz(np.sqrt(lam3) / (2 * np.pi))
     if max_frequency_hz is not None:
         if isinstance(max_frequency_hz, str) or not np.isfinite(max_frequency_hz) or max_frequency_hz <= 0:
-            raise InputError(f"must be a positive number or 'en1991', got {max_frequency_hz!r}",
+            raise InputError(f"must be a positive number or 'en1990', got {max_frequency_hz!r}",
                              field="max_frequency_hz")
         omega2, vectors = solve_eigenproblem(asm, max_omega2=(2 * np.pi * float(max_frequency_hz)) ** 2)
         if omega2.size == 0:

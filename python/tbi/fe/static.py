@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
+from .._repr import ShortRepr
 import scipy.sparse.linalg as spla
 
 from ..errors import InputError
@@ -42,8 +43,8 @@ class PointLoad:
     y: float = 0.0
 
 
-@dataclass(frozen=True)
-class StaticDeflection:
+@dataclass(frozen=True, repr=False)
+class StaticDeflection(ShortRepr):
     """Static displacements at the output nodes (same nodes and sets as the ModeData).
 
     Attributes

@@ -17,6 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from .._repr import ShortRepr
 
 from ..codes import COMFORT_LEVELS
 from ..errors import InputError
@@ -26,8 +27,8 @@ from . import _checks
 NOT_ACCEPTABLE = "not acceptable"
 
 
-@dataclass(frozen=True)
-class CarBodyComfort:
+@dataclass(frozen=True, repr=False)
+class CarBodyComfort(ShortRepr):
     """Peak vertical car-body acceleration and the EN 1990 A2 comfort level, per car body.
 
     Attributes

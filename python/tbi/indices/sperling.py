@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import fft as _fft
 
 from ..errors import InputError
 from . import _checks
@@ -177,6 +176,8 @@ def sperling_index(acceleration, *, dt: float, direction: str = "vertical",
     if max_frequency_hz is not None:
         max_frequency_hz = _checks.positive_number(max_frequency_hz, "max_frequency_hz",
                                                    what="frequency [Hz]")
+    from scipy import fft as _fft  # imported on use: `import tbi` stays free of scipy
+
     spectrum = _fft.rfft(a, axis=0)
     freqs = _fft.rfftfreq(n_steps, d=step)
     amplitude = 2.0 * np.abs(spectrum) / n_steps

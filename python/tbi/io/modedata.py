@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from .._repr import ShortRepr, describe
 
 #: Names of the nodal components a shape may carry, in file order.
 COMPONENTS: tuple[str, ...] = ("ux", "uy", "uz", "rx", "ry", "rz")
@@ -30,8 +31,8 @@ class NodeSet:
     node_ids: np.ndarray  # (k,) int64
 
 
-@dataclass
-class ModeData:
+@dataclass(repr=False)
+class ModeData(ShortRepr):
     """Mass-normalised modes of a bridge.
 
     Attributes
@@ -54,6 +55,16 @@ class ModeData:
     sets: dict[str, NodeSet] = field(default_factory=dict)
     damping: np.ndarray | None = None
     source: str = ""
+
+    def _summary_items(self) -> list[tuple[str, str]]:
+        f = ", ".join(f"{v:.3g}" for v in self.frequencies_hz[:6]) + (", …" if self.frequencies_hz.size > 6 else "")
+        sets = ", ".join(f"{n} ({s.kind}, {len(s.node_ids)})" for n, s in list(self.sets.items())[:4])
+        if len(self.sets) > 4:
+            sets += f", … ({len(self.sets)} sets)"
+        return [("", f"{self.frequencies_hz.size} modes [{f}] Hz"), ("nodes", str(self.node_ids.size)),
+                ("components", " ".join(self.shapes)), ("sets", sets or "none"),
+                ("damping", "from file" if self.damping is not None else "not given"),
+                ("source", describe(self.source))]
 
     @property
     def n_modes(self) -> int:

@@ -181,12 +181,12 @@ def read_uff(path: str | Path, *, units: str | UnitSystem,
 
 
 def write_uff(path: str | Path, modes: ModeData, *, units: str | UnitSystem = "SI",
-              missing: Literal["error", "zero"] = "error") -> None:
-    """Write modes as UFF datasets 164 + 2411 + 55 (one per mode), overwriting ``path``.
+              missing: Literal["error", "zero"] = "error", overwrite: bool = False) -> None:
+    """Write modes as UFF datasets 164 + 2411 + 55 (one per mode) to ``path``.
 
     Parameters
     ----------
-    path : output file.
+    path : output file; an existing one raises ``FileExistsError`` unless ``overwrite=True``.
     modes : mass-normalised SI modes; written mass-normalised (``modal_m = 1``) in ``units``.
     units : unit system of the file; its 164 record says which.
     missing : 55 holds ux, uy, uz (and rx, ry, rz for 6-DOF data); components absent from
@@ -196,6 +196,8 @@ def write_uff(path: str | Path, modes: ModeData, *, units: str | UnitSystem = "S
     -----
     Values are written by pyuff with 6 significant digits (UFF's ``E13.5``).
     """
+    if Path(path).exists() and not overwrite:
+        raise FileExistsError(f"{path}: exists; pass overwrite=True to replace it")
     pyuff = _pyuff()
     usys = _checked_units(units, str(path))
     modes.validate()

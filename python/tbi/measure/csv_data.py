@@ -156,9 +156,12 @@ def _place_on_grid(values: np.ndarray, times: np.ndarray, fs_hz: float, path: Pa
 
 
 def write_csv_channels(path: str | Path, columns: Sequence[str], data: np.ndarray, fs_hz: float, *,
-                       t_first: float = 0.0, digits: int = 9) -> Path:
-    """Write ``data`` (n_samples, n_columns) with a ``t_s`` column; NaN as an empty cell."""
+                       t_first: float = 0.0, digits: int = 9, overwrite: bool = False) -> Path:
+    """Write ``data`` (n_samples, n_columns) with a ``t_s`` column; NaN as an empty cell. An
+    existing ``path`` raises ``FileExistsError`` unless ``overwrite=True``."""
     path = Path(path)
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"{path}: exists; pass overwrite=True to replace it")
     n = data.shape[0]
     t = t_first + np.arange(n) / fs_hz
     with path.open("w", newline="", encoding="utf-8") as fh:

@@ -193,7 +193,7 @@ def write_passage(passage: Passage, directory: str | Path, *, data_format: str =
                       for s, u in zip(passage.sensors, units)])
     raw = passage.data * scale[None, :]
     if data_format == "csv":
-        write_csv_channels(data_path, passage.sensor_ids, raw, passage.fs_hz, digits=digits)
+        write_csv_channels(data_path, passage.sensor_ids, raw, passage.fs_hz, digits=digits, overwrite=overwrite)
     else:
         write_uff_channels(data_path, passage.sensor_ids, raw, passage.fs_hz,
                            quantities=[s.quantity for s in passage.sensors], units=units,

@@ -214,7 +214,9 @@ class _Reader:
             out["damping"] = d
         out["max_frequency_hz"] = self.number(doc, table, "max_frequency_hz")
         if "cutoff" in doc:
-            if doc["cutoff"] != "en1990":
+            from ..codes import cutoff_name
+
+            if cutoff_name(doc["cutoff"], f"{table}.cutoff") != "en1990":
                 raise self.error(f"expected \"en1990\", got {doc['cutoff']!r}", table, "cutoff")
             out["cutoff"] = "en1990"
         return out

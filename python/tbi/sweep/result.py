@@ -5,13 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from .._repr import ShortRepr
 
 #: Statistics over irregularity realisations a check can use.
 STATISTICS = ("max", "mean", "q95")
 
 
-@dataclass
-class SpeedSweep:
+@dataclass(repr=False)
+class SpeedSweep(ShortRepr):
     """Peak responses of a sweep over one bridge, indexed ``[train, speed, point]``.
 
     max_acceleration in m/s² (after the low-pass, if one was asked), max_displacement in m.
@@ -48,6 +49,22 @@ class SpeedSweep:
     realisations: dict[str, np.ndarray] | None = None
     vehicle: dict[str, np.ndarray] | None = None
     point_xy_m: np.ndarray | None = None
+
+    def _summary_items(self) -> list[tuple[str, str]]:
+        names = self.train_names
+        trains = ", ".join(names) if len(names) <= 3 else f"{names[0]} … {names[-1]}"
+        v = np.asarray(self.speeds_kmh, dtype=float)
+        items = [("", f"{len(names)} train(s) [{trains}] × {v.size} speed(s) {v.min():g}–{v.max():g} km/h × "
+                      f"{len(self.labels)} point(s)")]
+        if self.max_acceleration.size:
+            g = self.governing()
+            items.append(("max |a|", f"{g['max_acceleration_m_s2']:.4g} m/s² ({g['train']}, {g['speed_kmh']:g} km/h, "
+                                     f"{g['point']})"))
+        if self.realisations is not None:
+            items.append(("realisations", f"{self.meta.get('realisations')} ({self.meta.get('statistic')})"))
+        if self.warnings:
+            items.append(("warnings", ", ".join(c for c, _ in self.warnings)))
+        return items
 
     # ------------------------------------------------------------------ envelopes
     def envelope_acceleration(self) -> np.ndarray:

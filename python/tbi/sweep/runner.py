@@ -240,7 +240,7 @@ def assemble(plan: SweepPlan, name: str, read: Callable[[RunKey], dict], *, stat
         vehicle = {"max_car_body_acceleration": realisation_statistics(body)[statistic],
                    "max_wheel_unloading": realisation_statistics(unloading)[statistic]}
     # The code-rule warnings depend on the modes and the step only: ask the core with no runs.
-    warnings = run_runs(compiled, [], lambda *a: None)["warnings"]
+    warnings = compiled.bridge.code_warnings(run_runs(compiled, [], lambda *a: None)["warnings"])
     static = np.array([static_peaks(compiled, i) for i in range(n_t)])
     b = compiled.bridge
     meta = {"model": plan.model, **job.solver.as_dict(), "lowpass_hz": compiled.lowpass_hz,

@@ -283,6 +283,10 @@ def train_to_toml(train: AxleTrain) -> str:
                               "loads_kn: static axle loads [kN], acting downward")
 
 
-def save_train(train: AxleTrain, path: str | os.PathLike[str]) -> None:
-    """Write ``train`` to ``path`` as a train file (UTF-8 TOML)."""
-    Path(path).write_text(train_to_toml(train), encoding="utf-8")
+def save_train(train: AxleTrain, path: str | os.PathLike[str], *, overwrite: bool = False) -> None:
+    """Write ``train`` to ``path`` as a train file (UTF-8 TOML); an existing file raises
+    ``FileExistsError`` unless ``overwrite=True``."""
+    target = Path(path)
+    if target.exists() and not overwrite:
+        raise FileExistsError(f"{target}: exists; pass overwrite=True to replace it")
+    target.write_text(train_to_toml(train), encoding="utf-8")

@@ -11,7 +11,7 @@ Example
 >>> from tbi.update import Variable, read_measured_modes, update_model      # doctest: +SKIP
 >>> result = update_model(model, read_measured_modes("oma.toml"),
 ...                       [Variable("span[0].EI"), Variable("span[*].density")])
->>> print(result.summary()); result.model.solve(max_frequency_hz="en1991")
+>>> print(result.summary()); result.model.solve(max_frequency_hz="en1990")
 """
 
 from .correlation import mac_matrix, pair_modes

@@ -37,7 +37,7 @@ The layout is documented in docs/updating.md ("Model file")::
     Ix = 0.0
 
     [modes]                            # what the updated mode file holds (optional)
-    max_frequency_hz = "en1991"        # or a number, or n_modes = 12
+    max_frequency_hz = "en1990"        # or a number, or n_modes = 12
     damping = 0.01                     # optional, scalar or one per mode
 
     [[variable]]                       # design variables (docs/updating.md "Design variables")
@@ -64,6 +64,7 @@ from pathlib import Path
 from typing import Any
 
 from .._files.toml import TomlFile, dumps
+from ..codes import cutoff_name
 from ..errors import InputError
 from ..fe import BeamModel, OutputPoint, PointMass, Span, Support, Track
 from .settings import UpdateSettings
@@ -110,7 +111,7 @@ class ModelFile:
     variables: tuple[Variable, ...] = ()
     settings: UpdateSettings = field(default_factory=UpdateSettings)
     method: str = "scipy"
-    modes: dict = field(default_factory=lambda: {"max_frequency_hz": "en1991"})
+    modes: dict = field(default_factory=lambda: {"max_frequency_hz": "en1990"})
     provenance: dict = field(default_factory=dict)
 
 
@@ -187,8 +188,8 @@ def _modes(doc: TomlFile) -> dict:
                             field="modes.n_modes")
         out["n_modes"] = n
     else:
-        f = t.get("max_frequency_hz", "en1991")
-        out["max_frequency_hz"] = f if f == "en1991" else doc.number(
+        f = cutoff_name(t.get("max_frequency_hz", "en1990"), "modes.max_frequency_hz")
+        out["max_frequency_hz"] = f if f == "en1990" else doc.number(
             f, key="max_frequency_hz", table="modes", field="modes.max_frequency_hz", above=0.0)
     if "damping" in t:
         d = t["damping"]

@@ -59,6 +59,15 @@ def update_model(model: BeamModel, measured: MeasuredModes, variables: Sequence[
         infinite or zero value), sensors outside the bridge, no pairable measured mode, or a
         method/options mismatch.
     """
+    from .._threads import small_problem_threads
+
+    with small_problem_threads():
+        return _update_model(model, measured, variables, method, settings, options, problem)
+
+
+def _update_model(model: BeamModel, measured: MeasuredModes, variables: Sequence[Variable] | DesignSpace,
+                  method: Literal["scipy", "seed"], settings: UpdateSettings | None,
+                  options: SeedOptions | ScipyOptions | None, problem: UpdateProblem | None) -> UpdateResult:
     if method not in METHODS:
         raise InputError(f"method must be one of {METHODS}, got {method!r}", field="update.method")
     if problem is None:
