@@ -5,4 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-tbi run examples/ss25/scenario.toml --out examples/ss25/out --overwrite
+# Exit code 3 means the run finished and the deck check FAILed: the light bundled span fails by
+# design (25.1 m/s² > 3.5 m/s²), and its results are written all the same.
+status=0
+tbi run examples/ss25/scenario.toml --out examples/ss25/out --overwrite || status=$?
+[ "$status" = 0 ] || [ "$status" = 3 ] || exit "$status"

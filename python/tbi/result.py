@@ -35,6 +35,7 @@ class PassageResult(ShortRepr):
     t_exit : time the last axle leaves the bridge [s]; the rest is free vibration.
     warnings : (code, message) pairs raised by the code rules (mode cut-off, time step).
     meta : everything else that defines the run (train, method, dt, modes, damping, ...).
+    point_xy_m : (np, 2) plan coordinates x, y [m] of the output points, or None.
     vehicle : the multibody train's response of a VBI run
         (:class:`tbi.vehicle_response.VehicleResponse`: car-body accelerations, wheel forces,
         static wheel loads, ΔP/P̄, DOF histories), None for moving loads.
@@ -54,6 +55,7 @@ class PassageResult(ShortRepr):
     warnings: list[tuple[str, str]] = field(default_factory=list)
     meta: dict = field(default_factory=dict)
     vehicle: "VehicleResponse | None" = None
+    point_xy_m: np.ndarray | None = None
 
     @property
     def speed_kmh(self) -> float:
@@ -77,6 +79,24 @@ class PassageResult(ShortRepr):
     @property
     def dt(self) -> float:
         return float(self.meta["dt"])
+
+    def to_xarray(self):
+        """The histories as an :class:`xarray.Dataset` (``pip install 'tbi[xarray]'``): variables
+        displacement [m], velocity [m/s], acceleration [m/s²] (and acceleration_raw) over the
+        dimensions ``time`` [s] and ``point`` (label), with the coordinates ``x``, ``y`` [m] of
+        each point; units in each variable's ``attrs["units"]``, the run in the dataset's attrs."""
+        from ._frames import passage_dataset
+
+        return passage_dataset(self)
+
+    def to_dataframe(self):
+        """The histories as a tidy :class:`pandas.DataFrame` (``pip install pandas``): one row
+        per time and point (MultiIndex ``time_s``, ``point``), columns ``x_m``, ``y_m``,
+        ``displacement_m``, ``velocity_m_s``, ``acceleration_m_s2`` (and
+        ``acceleration_raw_m_s2``); units and the run in ``attrs``."""
+        from ._frames import passage_frame
+
+        return passage_frame(self)
 
     def max_abs_displacement(self) -> np.ndarray:
         """max |w| per output point [m]."""
@@ -139,6 +159,8 @@ class PassageResult(ShortRepr):
                                                 "acceleration_raw", "q", "qd", "qdd")
                   if getattr(self, k) is not None}
         arrays["labels"] = np.array(self.labels)
+        if self.point_xy_m is not None:
+            arrays["point_xy_m"] = self.point_xy_m
         if self.vehicle is not None:
             arrays.update(self.vehicle.arrays())
         arrays["summary_json"] = np.array(json.dumps(self.summary()))

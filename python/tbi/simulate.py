@@ -147,4 +147,5 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
         t=np.arange(n) * dt, labels=list(raw["labels"]), displacement=raw["displacement"],
         velocity=raw["velocity"], acceleration=acc, acceleration_raw=acc_raw, speed_m_s=v,
         t_exit=float(raw["t_exit"]), q=raw.get("q"), qd=raw.get("qd"), qdd=raw.get("qdd"),
-        warnings=[tuple(w) for w in raw["warnings"]], meta=meta)
+        warnings=[tuple(w) for w in raw["warnings"]], meta=meta,
+        point_xy_m=bridge.output_coordinates(outputs, track))

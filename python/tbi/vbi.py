@@ -140,4 +140,5 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
         t=np.arange(n) * dt, labels=list(raw["labels"]), displacement=raw["displacement"],
         velocity=raw["velocity"], acceleration=acc, acceleration_raw=acc_raw, speed_m_s=float(speed_m_s),
         t_exit=float(raw["t_exit"]), q=raw.get("q"), qd=raw.get("qd"), qdd=raw.get("qdd"),
-        warnings=[tuple(w) for w in raw["warnings"]], meta=meta, vehicle=vehicle)
+        warnings=[tuple(w) for w in raw["warnings"]], meta=meta, vehicle=vehicle,
+        point_xy_m=bridge.output_coordinates(outputs, track))

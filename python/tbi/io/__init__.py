@@ -5,6 +5,7 @@ All readers return a :class:`ModeData` in SI units, mass-normalised.
 
 from __future__ import annotations
 
+import errno
 import inspect
 import os
 from pathlib import Path
@@ -51,8 +52,8 @@ def read(path: str | os.PathLike, *, format: str = "auto", **options) -> ModeDat
     """Read modes from ``path`` in ``format``: "tbi" (native), "ansys", "abaqus",
     "calculix", "uff" or "rst"; "auto" = native for .modes/.tbi files."""
     path = Path(path)
-    if not path.is_file():
-        raise ModeFileError("no such file" if not path.exists() else "a folder, not a mode file", file=str(path))
+    if path.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "a folder, not a mode file", str(path))
     fmt = format
     if fmt == "auto":
         if path.suffix.lower() in _NATIVE_SUFFIXES:
@@ -60,6 +61,10 @@ def read(path: str | os.PathLike, *, format: str = "auto", **options) -> ModeDat
         else:
             raise ValueError(f"{path}: cannot tell the format from the suffix {path.suffix!r}; "
                              "pass format='tbi'|'ansys'|'abaqus'|'calculix'|'uff'|'rst'")
+    # OSError subclasses keep `except FileNotFoundError` working; their text names the file in
+    # tbi's words rather than the core's "os error 2".
+    if not path.exists():
+        raise FileNotFoundError(errno.ENOENT, "no such file", str(path))
     if fmt == "tbi":
         if options:
             raise ValueError(f"native mode files take no import options, got {sorted(options)}")

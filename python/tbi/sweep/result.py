@@ -66,6 +66,24 @@ class SpeedSweep(ShortRepr):
             items.append(("warnings", ", ".join(c for c, _ in self.warnings)))
         return items
 
+    def to_xarray(self):
+        """The peaks as an :class:`xarray.Dataset` (``pip install 'tbi[xarray]'``): variables
+        max_acceleration [m/s²] and max_displacement [m] over the dimensions ``train``,
+        ``speed`` [km/h] and ``point`` (coordinates ``x``, ``y`` [m]), static_displacement
+        [m] over (train, point), the samples over ``realisation`` when there are several, and
+        the vehicle peaks of a VBI sweep over (train, speed); units in each variable's attrs."""
+        from .._frames import sweep_dataset
+
+        return sweep_dataset(self)
+
+    def to_dataframe(self):
+        """The peaks as a tidy :class:`pandas.DataFrame` (``pip install pandas``): one row per
+        train, speed and point (MultiIndex ``train``, ``speed_kmh``, ``point``), columns
+        ``x_m``, ``y_m``, ``max_acceleration_m_s2``, ``max_displacement_m``; units in ``attrs``."""
+        from .._frames import sweep_frame
+
+        return sweep_frame(self)
+
     # ------------------------------------------------------------------ envelopes
     def envelope_acceleration(self) -> np.ndarray:
         """(n_speeds,) max over trains and points [m/s²]."""
