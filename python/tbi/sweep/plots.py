@@ -52,8 +52,10 @@ def vlim_envelope(sweep: SpeedSweep, path: str | os.PathLike[str] | None = None,
     # The colour bars span both panels so that their speed axes stay aligned.
     fig.colorbar(mesh, ax=(a1, a2), label=f"max acceleration > {limit_m_s2:g} m/s²", pad=0.01, shrink=0.55,
                  anchor=(0.0, 1.0))
-    fig.colorbar(grey, ax=(a1, a2), label=f"≤ {limit_m_s2:g} m/s² (passes)", pad=0.01, shrink=0.35,
-                 anchor=(0.0, 0.0), extend="neither")
+    # The key of the greys covers only the values they show, 0 to the limit.
+    fig.colorbar(grey, ax=(a1, a2), label=f"max acceleration ≤ {limit_m_s2:g} m/s² (passes)", pad=0.01,
+                 shrink=0.35, anchor=(0.0, 0.0), boundaries=np.linspace(0.0, limit_m_s2, 65),
+                 ticks=np.linspace(0.0, limit_m_s2, 6), format="%.3g")
     a1.set_ylabel(axis_label)
     a1.set_title(title or "Deck acceleration against the upper speed limit")
     a2.plot(v, env, "k-", lw=2, label="envelope over points and trains")
