@@ -117,6 +117,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
     from .simulate import simulate
     from .sweep.runner import make_plan, run_sweep
+    from .sweep.vbi_job import VbiJob
 
     sc = load_scenario(args.scenario)
     if sc.inventory:
@@ -206,9 +207,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         _add_vehicle_columns(rows, sweep)
     history = None
     if "history" in files:
-        opts = dict(dt=solver.dt, method=solver.method, tail_s=solver.tail_s, gamma=solver.gamma, beta=solver.beta,
-                    lowpass_hz=solver.lowpass_hz, x_start=solver.x_start, track=job.track)
-        if sc.model == "vbi":
+        opts: dict[str, Any] = dict(dt=solver.dt, method=solver.method, tail_s=solver.tail_s, gamma=solver.gamma,
+                                    beta=solver.beta, lowpass_hz=solver.lowpass_hz, x_start=solver.x_start,
+                                    track=job.track)
+        if isinstance(job, VbiJob):
             opts.update(model="vbi", irregularity=job.realisation(0), half_gauge_m=sc.half_gauge_m)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the sweep's warnings are the same rules, printed below
@@ -349,7 +351,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 def cmd_trains(args: argparse.Namespace) -> int:
     from . import trains
 
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name in trains.catalogue():
         t = trains.get(name)
         rows.append({"name": name, "n_axles": t.n_axles, "length_m": t.length_m, "total_load_n": t.total_load_n})
