@@ -18,7 +18,6 @@ is the point.
 
 import argparse
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -46,9 +45,6 @@ def main():
     ap.add_argument("--out", default=str(ROOT / "docs" / "img" / "ss25_tlm_vbi.png"))
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args()
-    # The 4 modes kept are all those up to the cut-off (the next is at 42.5 Hz), which the
-    # run's "highest retained mode below the cut-off" rule cannot know.
-    warnings.filterwarnings("ignore", message=r"\[modes-below-cutoff\]")
     bridge = tbi.Bridge.from_file(ROOT / "examples" / "ss25" / "ss25.modes", damping=0.01).with_modes(cutoff="en1990")
     speeds = np.round(np.arange(144.0, 450.0 + 1e-9, args.step), 6)
     x0, x1 = bridge.rail_extent()
