@@ -14,6 +14,7 @@ import csv
 import io
 import json
 import logging
+import os
 import sys
 import time
 import warnings
@@ -479,6 +480,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"tbi {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # stdout closed early (`tbi trains | head`): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_OK
     except ImportError as e:  # an optional dependency (matplotlib, pyuff, h5py, dask, ...)
         hint = f" ({e.name} is not installed; see the extras of 'pip install tbi[...]')" if e.name else ""
         print(f"tbi {args.command}: error: {e}{hint}", file=sys.stderr)
