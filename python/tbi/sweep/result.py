@@ -72,7 +72,7 @@ class SpeedSweep(ShortRepr):
         ``speed`` [km/h] and ``point`` (coordinates ``x``, ``y`` [m]), static_displacement
         [m] over (train, point), the samples over ``realisation`` when there are several, and
         the vehicle peaks of a VBI sweep over (train, speed); units in each variable's attrs."""
-        from .._frames import sweep_dataset
+        from .frames import sweep_dataset
 
         return sweep_dataset(self)
 
@@ -80,7 +80,7 @@ class SpeedSweep(ShortRepr):
         """The peaks as a tidy :class:`pandas.DataFrame` (``pip install pandas``): one row per
         train, speed and point (MultiIndex ``train``, ``speed_kmh``, ``point``), columns
         ``x_m``, ``y_m``, ``max_acceleration_m_s2``, ``max_displacement_m``; units in ``attrs``."""
-        from .._frames import sweep_frame
+        from .frames import sweep_frame
 
         return sweep_frame(self)
 
