@@ -2,9 +2,8 @@
 
 The layouts are those of :meth:`tbi.PassageResult.to_xarray` / ``to_dataframe`` (here) and
 :meth:`tbi.sweep.SpeedSweep.to_xarray` / ``to_dataframe`` (:mod:`tbi.sweep.frames`): SI units
-(speeds in km/h, as
-everywhere in tbi's tables) named in ``attrs["units"]`` of each variable, output points with
-their plan coordinates x, y [m].
+(speeds in km/h, as everywhere in tbi's tables) named in ``attrs["units"]`` of each variable,
+output points with their plan coordinates x, y [m].
 """
 
 from __future__ import annotations
