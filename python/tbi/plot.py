@@ -9,6 +9,7 @@ or the matplotlib backend.
 from __future__ import annotations
 
 import os
+import warnings
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
@@ -80,11 +81,16 @@ def draw_resonances(ax: Axes, resonances: Sequence[Resonance], v_min: float, v_m
 
 def history(result: PassageResult, path: str | os.PathLike[str] | None = None, *,
             ax: Sequence[Axes] | None = None, points: Sequence[int | str] | None = None,
-            limit_m_s2: float | None = None, overwrite: bool = False) -> Figure:
+            limit_m_s2: float | None = None, overwrite: bool = False, point: int | None = None) -> Figure:
     """Displacement [mm] and acceleration [m/s²] against time [s] of the output points
     ``points`` (labels or indices; default all), on two axes (``ax``: a pair, or new ones).
     The dotted line is the instant the last axle leaves the bridge; ``limit_m_s2`` draws the
-    code limit on the acceleration."""
+    code limit on the acceleration. ``point=k``, the former one-point selection, still works
+    with a DeprecationWarning (use ``points=[k]``)."""
+    if point is not None:
+        warnings.warn("history(point=k) is deprecated: use points=[k] (labels or indices)", DeprecationWarning,
+                      stacklevel=2)
+        points = [point]
     if path is not None:
         checked_target(path, overwrite)
     if ax is None:
