@@ -100,3 +100,9 @@ def test_vlim_panel_places_points_in_metres(sweep):
     assert lo < 0.5 and hi == pytest.approx(25.0, abs=0.5)  # the 25 m span, not 0…51
     assert sweep.point_xy_m.shape == (len(sweep.labels), 2)
     assert sweep.point_xy_m[:, 0].min() == 0.0 and sweep.point_xy_m[:, 0].max() == pytest.approx(25.0)
+
+
+def test_history_point_is_deprecated_for_points(passage):
+    with pytest.warns(DeprecationWarning, match=r"points=\[k\]"):
+        fig = tbi.plot.history(passage, point=1)
+    assert [ln.get_label() for ln in fig.axes[1].lines if ln.get_label() in passage.labels] == ["x=6.25"]
