@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import warnings
+from dataclasses import dataclass
+from typing import Sequence
+
 import numpy as np
 
 from . import _core
@@ -20,6 +24,23 @@ def acceleration_limit(track: str) -> float:
     if track not in limits:
         raise ValueError(f"track: {track!r}, expected one of {sorted(limits)}")
     return limits[track]
+
+
+#: The name of the EN 1990 A2.4.4.2.1(5) mode and filter cut-off max(30 Hz, 1.5 f₁, f₃) wherever a
+#: parameter or a file takes a code rule instead of a number.
+EN1990_CUTOFF = "en1990"
+#: The former spelling of :data:`EN1990_CUTOFF`, still accepted with a DeprecationWarning.
+_DEPRECATED_CUTOFF = "en1991"
+
+
+def cutoff_name(value: object, field: str) -> object:
+    """``value`` with the deprecated spelling ``"en1991"`` of the EN 1990 cut-off replaced by
+    ``"en1990"`` (and a DeprecationWarning naming ``field``); anything else unchanged."""
+    if value == _DEPRECATED_CUTOFF:
+        warnings.warn(f"{field}: 'en1991' is deprecated, write 'en1990' (the cut-off max(30 Hz, 1.5 f1, f3) is "
+                      "the rule of EN 1990 A2.4.4.2.1(5))", DeprecationWarning, stacklevel=3)
+        return EN1990_CUTOFF
+    return value
 
 
 def mode_cutoff_hz(frequencies_hz) -> float:
@@ -52,3 +73,42 @@ def resonance_speeds_kmh(frequency_hz: float, spacing_m: float, orders=(1, 2, 3)
     """Resonance speeds v = f·d/j [km/h] for a regular axle-group spacing ``d`` (e.g. the coach
     length D of an HSLM-A train) and orders j."""
     return [3.6 * frequency_hz * spacing_m / j for j in orders]
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """One predicted resonance speed v = f_i·D/j of a train with regular coach length D.
+
+    ``mode`` is the 1-based mode number i of f_i [Hz], ``order`` the j of the formula."""
+
+    mode: int
+    order: int
+    frequency_hz: float
+    coach_length_m: float
+    train: str = ""
+
+    @property
+    def speed_kmh(self) -> float:
+        return 3.6 * self.frequency_hz * self.coach_length_m / self.order
+
+    @property
+    def label(self) -> str:
+        """The formula with its numbers, e.g. ``f₂·D/3``."""
+        return f"f{_SUBSCRIPT_DIGITS[self.mode]}·D/{self.order}"
+
+    @property
+    def family(self) -> str:
+        """The legend entry shared by every order: ``v = f₂·D/j, D = 25 m (HSLM-A8)``."""
+        who = f" ({self.train})" if self.train else ""
+        return f"v = f{_SUBSCRIPT_DIGITS[self.mode]}·D/j, D = {self.coach_length_m:g} m{who}"
+
+
+_SUBSCRIPT_DIGITS = {i: "".join("₀₁₂₃₄₅₆₇₈₉"[int(c)] for c in str(i)) for i in range(1, 100)}
+
+
+def resonances(frequencies_hz, coach_length_m: float, *, modes: Sequence[int] = (1,),
+               orders: Sequence[int] = (1, 2, 3), train: str = "") -> list[Resonance]:
+    """The resonances v = f_i·D/j of modes ``modes`` (1-based) for orders ``orders``."""
+    f = np.asarray(frequencies_hz, dtype=float).ravel()
+    return [Resonance(mode=i, order=j, frequency_hz=float(f[i - 1]), coach_length_m=float(coach_length_m), train=train)
+            for i in modes if i <= f.size for j in orders]

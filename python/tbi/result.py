@@ -9,14 +9,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from ._repr import ShortRepr, describe
 
 if TYPE_CHECKING:
     from .indices import DynamicAmplification
     from .vehicle_response import VehicleResponse
 
 
-@dataclass
-class PassageResult:
+@dataclass(repr=False)
+class PassageResult(ShortRepr):
     """Response of one train passage.
 
     Arrays are ``(n_steps, n_points)`` at times ``t`` (t[0] = 0: the first axle at the start of
@@ -34,6 +35,7 @@ class PassageResult:
     t_exit : time the last axle leaves the bridge [s]; the rest is free vibration.
     warnings : (code, message) pairs raised by the code rules (mode cut-off, time step).
     meta : everything else that defines the run (train, method, dt, modes, damping, ...).
+    point_xy_m : (np, 2) plan coordinates x, y [m] of the output points, or None.
     vehicle : the multibody train's response of a VBI run
         (:class:`tbi.vehicle_response.VehicleResponse`: car-body accelerations, wheel forces,
         static wheel loads, ΔP/P̄, DOF histories), None for moving loads.
@@ -53,14 +55,48 @@ class PassageResult:
     warnings: list[tuple[str, str]] = field(default_factory=list)
     meta: dict = field(default_factory=dict)
     vehicle: "VehicleResponse | None" = None
+    point_xy_m: np.ndarray | None = None
 
     @property
     def speed_kmh(self) -> float:
         return 3.6 * self.speed_m_s
 
+    def _summary_items(self) -> list[tuple[str, str]]:
+        dt = self.meta.get("dt")
+        items = [("", f"{self.meta.get('train', '?')} at {self.speed_kmh:.4g} km/h"),
+                 ("model", str(self.meta.get("model", "?"))),
+                 ("steps", f"{self.t.size}" + (f" × {1e3 * float(dt):g} ms" if dt else "")),
+                 ("points", describe(list(self.labels)) if len(self.labels) > 4 else repr(list(self.labels))),
+                 ("max |a|", f"{float(np.max(np.abs(self.acceleration))):.4g} m/s²" if self.acceleration.size else "—"),
+                 ("max |w|", f"{1e3 * float(np.max(np.abs(self.displacement))):.4g} mm"
+                  if self.displacement.size else "—")]
+        if self.vehicle is not None:
+            items.append(("vehicle", "VehicleResponse(…)"))
+        if self.warnings:
+            items.append(("warnings", ", ".join(c for c, _ in self.warnings)))
+        return items
+
     @property
     def dt(self) -> float:
         return float(self.meta["dt"])
+
+    def to_xarray(self):
+        """The histories as an :class:`xarray.Dataset` (``pip install 'tbi[xarray]'``): variables
+        displacement [m], velocity [m/s], acceleration [m/s²] (and acceleration_raw) over the
+        dimensions ``time`` [s] and ``point`` (label), with the coordinates ``x``, ``y`` [m] of
+        each point; units in each variable's ``attrs["units"]``, the run in the dataset's attrs."""
+        from ._frames import passage_dataset
+
+        return passage_dataset(self)
+
+    def to_dataframe(self):
+        """The histories as a tidy :class:`pandas.DataFrame` (``pip install pandas``): one row
+        per time and point (MultiIndex ``time_s``, ``point``), columns ``x_m``, ``y_m``,
+        ``displacement_m``, ``velocity_m_s``, ``acceleration_m_s2`` (and
+        ``acceleration_raw_m_s2``); units and the run in ``attrs``."""
+        from ._frames import passage_frame
+
+        return passage_frame(self)
 
     def max_abs_displacement(self) -> np.ndarray:
         """max |w| per output point [m]."""
@@ -123,6 +159,8 @@ class PassageResult:
                                                 "acceleration_raw", "q", "qd", "qdd")
                   if getattr(self, k) is not None}
         arrays["labels"] = np.array(self.labels)
+        if self.point_xy_m is not None:
+            arrays["point_xy_m"] = self.point_xy_m
         if self.vehicle is not None:
             arrays.update(self.vehicle.arrays())
         arrays["summary_json"] = np.array(json.dumps(self.summary()))

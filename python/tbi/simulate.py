@@ -116,6 +116,7 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
         left_rail=track.left, right_rail=track.right, left_share=share, speed=v, dt=float(dt),
         method=method, gamma=float(gamma), beta=float(beta), tail_s=float(tail_s),
         record_modal=record_modal or lowpass_hz is not None, x_start=x_start)
+    raw["warnings"] = bridge.code_warnings(raw["warnings"])
     for code, message in raw["warnings"]:
         _warnings.warn(f"[{code}] {message}", TbiWarning, stacklevel=2)
     n = raw["n_steps"]
@@ -150,4 +151,5 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
         t=np.arange(n) * dt, labels=list(raw["labels"]), displacement=raw["displacement"],
         velocity=raw["velocity"], acceleration=acc, acceleration_raw=acc_raw, speed_m_s=v,
         t_exit=float(raw["t_exit"]), q=raw.get("q"), qd=raw.get("qd"), qdd=raw.get("qdd"),
-        warnings=[tuple(w) for w in raw["warnings"]], meta=meta)
+        warnings=[tuple(w) for w in raw["warnings"]], meta=meta,
+        point_xy_m=bridge.output_coordinates(outputs, track))

@@ -215,7 +215,9 @@ class _Reader:
             out["damping"] = d
         out["max_frequency_hz"] = self.number(doc, table, "max_frequency_hz")
         if "cutoff" in doc:
-            if doc["cutoff"] != "en1990":
+            from ..codes import cutoff_name
+
+            if cutoff_name(doc["cutoff"], f"{table}.cutoff") != "en1990":
                 raise self.error(f"expected \"en1990\", got {doc['cutoff']!r}", table, "cutoff")
             out["cutoff"] = "en1990"
         return out
@@ -441,6 +443,9 @@ def _bridges(r: _Reader, doc: dict, base: Path) -> list[BridgeSource]:
         if not isinstance(b["modes"], str):
             raise r.error(f"must be a file name (a string), got {b['modes']!r}", "bridge", "modes")
         p = (base / b["modes"]).resolve()
+        if not p.is_file():
+            raise r.error(f"mode file not found: {p}" if not p.exists() else f"{p} is a folder, not a mode file",
+                          "bridge", "modes")
         return [BridgeSource(name=p.stem, path=p, **r.bridge_options(b, "bridge"))]
     inv = doc["inventory"]
     if "folder" not in inv:

@@ -5,13 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from .._repr import ShortRepr
 
 #: Statistics over irregularity realisations a check can use.
 STATISTICS = ("max", "mean", "q95")
 
 
-@dataclass
-class SpeedSweep:
+@dataclass(repr=False)
+class SpeedSweep(ShortRepr):
     """Peak responses of a sweep over one bridge, indexed ``[train, speed, point]``.
 
     max_acceleration in m/s² (after the low-pass, if one was asked), max_displacement in m.
@@ -29,6 +30,7 @@ class SpeedSweep:
     realisations : {"max_acceleration": (n_trains, n_speeds, n_real, n_points), ...} or None;
         VBI sweeps add "max_car_body_acceleration" and "max_wheel_unloading", (n_trains,
         n_speeds, n_real).
+    point_xy_m : (n_points, 2) plan coordinates x, y [m] of the output points, or None.
     vehicle : VBI only: {"max_car_body_acceleration": (n_trains, n_speeds) max |a| over the
         train's car bodies [m/s²], "max_wheel_unloading": (n_trains, n_speeds) max ΔP/P̄ over its
         wheels [-]}, the same statistic over realisations as the deck peaks; None for moving loads.
@@ -46,6 +48,41 @@ class SpeedSweep:
     static_displacement: np.ndarray | None = None
     realisations: dict[str, np.ndarray] | None = None
     vehicle: dict[str, np.ndarray] | None = None
+    point_xy_m: np.ndarray | None = None
+
+    def _summary_items(self) -> list[tuple[str, str]]:
+        names = self.train_names
+        trains = ", ".join(names) if len(names) <= 3 else f"{names[0]} … {names[-1]}"
+        v = np.asarray(self.speeds_kmh, dtype=float)
+        items = [("", f"{len(names)} train(s) [{trains}] × {v.size} speed(s) {v.min():g}–{v.max():g} km/h × "
+                      f"{len(self.labels)} point(s)")]
+        if self.max_acceleration.size:
+            g = self.governing()
+            items.append(("max |a|", f"{g['max_acceleration_m_s2']:.4g} m/s² ({g['train']}, {g['speed_kmh']:g} km/h, "
+                                     f"{g['point']})"))
+        if self.realisations is not None:
+            items.append(("realisations", f"{self.meta.get('realisations')} ({self.meta.get('statistic')})"))
+        if self.warnings:
+            items.append(("warnings", ", ".join(c for c, _ in self.warnings)))
+        return items
+
+    def to_xarray(self):
+        """The peaks as an :class:`xarray.Dataset` (``pip install 'tbi[xarray]'``): variables
+        max_acceleration [m/s²] and max_displacement [m] over the dimensions ``train``,
+        ``speed`` [km/h] and ``point`` (coordinates ``x``, ``y`` [m]), static_displacement
+        [m] over (train, point), the samples over ``realisation`` when there are several, and
+        the vehicle peaks of a VBI sweep over (train, speed); units in each variable's attrs."""
+        from .frames import sweep_dataset
+
+        return sweep_dataset(self)
+
+    def to_dataframe(self):
+        """The peaks as a tidy :class:`pandas.DataFrame` (``pip install pandas``): one row per
+        train, speed and point (MultiIndex ``train``, ``speed_kmh``, ``point``), columns
+        ``x_m``, ``y_m``, ``max_acceleration_m_s2``, ``max_displacement_m``; units in ``attrs``."""
+        from .frames import sweep_frame
+
+        return sweep_frame(self)
 
     # ------------------------------------------------------------------ envelopes
     def envelope_acceleration(self) -> np.ndarray:
