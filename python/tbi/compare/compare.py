@@ -62,6 +62,8 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
     band = processing.resolve_band(model)
     prepared = [prepare(p, band, processing, list(sensors) if sensors else None) for p in passages]
     for pp in prepared:
+        for cause, sid in pp.notes:
+            log.warning("passage %s, sensor %s: %s", pp.passage.id, sid, cause)
         for sid, why in pp.excluded.items():
             log.warning("passage %s, sensor %s not compared: %s", pp.passage.id, sid, why)
         if not pp.sensor_ids:

@@ -111,20 +111,19 @@ def code_check_peaks(fit: PassageFit) -> tuple[np.ndarray, np.ndarray]:
     sos = sg.butter(LOWPASS_ORDER, hi, btype="low", fs=p.fs_hz, output="sos")
     cols = _columns(fit.response, pp)
     spline = fit.response.spline()
+    gains = fit.response.gains[cols]
+    delays = fit.response.delays_s[cols]
+    model_raw = np.column_stack([g * spline(pp.t - fit.tau - d)[:, c] for c, g, d in zip(cols, gains, delays)])
+    # The same conditioning (gap bridging, offset of the same samples) for both, then the low-pass.
+    measured = pp.condition(np.nan_to_num(p.data[:, pp.columns]))
+    model = pp.condition(model_raw)
     meas = np.full(len(pp.columns), np.nan)
     mod = np.full(len(pp.columns), np.nan)
-    for k, (j, c) in enumerate(zip(pp.columns, cols)):
+    for k in range(len(pp.columns)):
         if pp.quantities[k] != "acceleration":
             continue
-        x = p.data[:, j].copy()
-        ok = np.isfinite(x)
-        x[~ok] = np.interp(np.flatnonzero(~ok), np.flatnonzero(ok), x[ok]) if (~ok).any() else x[~ok]
-        if pp.noise_window is not None:
-            i0, i1 = pp.noise_window
-            x -= np.mean(x[i0:i1][ok[i0:i1]]) if ok[i0:i1].any() else 0.0
-        y = apply_filter(sos, x)
-        g = fit.response.gains[c]
-        m = apply_filter(sos, g * spline(pp.t - fit.tau - fit.response.delays_s[c])[:, c])
+        y = apply_filter(sos, measured[:, k])
+        m = apply_filter(sos, model[:, k])
         mask = fit.mask[:, k]
         meas[k] = float(np.max(np.abs(y[mask]))) if mask.any() else np.nan
         mod[k] = float(np.max(np.abs(m[mask]))) if mask.any() else np.nan

@@ -4,15 +4,17 @@ Both signals go through the same zero-phase filter on the measured sample grid (
 first sampled at the measured instants), so filter and sampling effects cancel in the residual:
 
 * the sensor offset is removed: the mean of the quiet stretch before the train (acceleration and
-  velocity without one: the record mean; displacement without one: nothing, with a warning);
+  velocity without one: the record mean; displacement without one: nothing, with a warning) —
+  the mean of the *same samples* is subtracted from the model signal, so a constant never enters
+  the residual;
 * an 8th-order Butterworth low-pass at ``band_hz[1]`` (default the EN 1990 A2.4.4.2.1(5) cut-off
   max(30 Hz, 1.5 f₁, f₃), where the code check looks); steep, because the model's modes stop at
   2 × that frequency;
 * only if ``band_hz[0] > 0``: a 2nd-order Butterworth high-pass there (for drifting sensors; its
   edge transients at the ends of a record reach ~1/band_hz[0], so the default is none).
 
-Missing samples are bridged by straight lines *only as filter input*; the filtered samples within
-a guard of every gap (the width holding 99.9 % of the filter's impulse-response energy) are then
+Missing samples are bridged by straight lines *only as filter input* (the model signal is bridged
+across the same samples); the filtered samples within a guard of every gap (the width holding 99.9 % of the filter's impulse-response energy) are then
 masked, so no interpolated value ever enters a metric. The noise floor of a sensor is the rms of
 its filtered signal before the train arrives, pooled over the passages.
 """
@@ -37,6 +39,8 @@ HIGHPASS_ORDER = 2
 LOWPASS_ORDER = 8
 #: Energy share of the filter's impulse response that the gap guard must contain.
 GUARD_ENERGY = 0.999
+#: Cause (for the summarised warning) of a displacement whose offset is kept.
+DISPLACEMENT_OFFSET_KEPT = "no quiet stretch before the train: the displacement offset is not removed"
 
 
 @dataclass(frozen=True)
@@ -134,6 +138,10 @@ class PreparedPassage:
     noise_rms : (k,) rms of the filtered signal in the pre-entry window, NaN if none.
     noise_window : (i0, i1) sample range of that window, or None.
     excluded : sensor id -> reason it is not compared.
+    finite : (n, k) bool, the samples present in the record (the rest are bridged for the filter).
+    offset_mask : (n, k) bool, the samples whose mean is the removed offset of each channel.
+    offset_removed : (k,) bool, whether an offset is removed from the channel.
+    notes : (cause, sensor id) of processing compromises, summarised by the caller.
     """
 
     passage: Passage
@@ -146,6 +154,10 @@ class PreparedPassage:
     noise_rms: np.ndarray
     noise_window: tuple[int, int] | None
     excluded: dict[str, str] = field(default_factory=dict)
+    finite: np.ndarray | None = None
+    offset_mask: np.ndarray | None = None
+    offset_removed: np.ndarray | None = None
+    notes: list[tuple[str, str]] = field(default_factory=list)
 
     @property
     def t(self) -> np.ndarray:
@@ -158,12 +170,34 @@ class PreparedPassage:
     def filters(self) -> list[np.ndarray]:
         return [channel_filter(q, self.band, self.fs) for q in self.quantities]
 
-    def filter_model(self, x: np.ndarray) -> np.ndarray:
-        """Filter model signals (n, k) sampled on the measured grid exactly like the measurement."""
-        out = np.empty_like(x)
-        for group in _groups(self.quantities):
-            out[:, group] = apply_filter(channel_filter(self.quantities[group[0]], self.band, self.fs), x[:, group])
+    def condition(self, x: np.ndarray) -> np.ndarray:
+        """Signals (n, k) on the measured grid before the filter: the measured gaps bridged by straight
+        lines and the offset (mean over :attr:`offset_mask`) removed — the same operations for the
+        measured and the simulated signal."""
+        out = np.array(x, dtype=float, copy=True)
+        if self.finite is not None:
+            for k in np.flatnonzero(~self.finite.all(axis=0)):
+                good = np.flatnonzero(self.finite[:, k])
+                bad = np.flatnonzero(~self.finite[:, k])
+                out[bad, k] = np.interp(bad, good, out[good, k])
+        if self.offset_mask is not None and self.offset_removed is not None and self.offset_removed.any():
+            w = self.offset_mask.astype(float)
+            count = np.maximum(w.sum(axis=0), 1.0)
+            mean = np.einsum("nk,nk->k", w, out) / count
+            out -= np.where(self.offset_removed, mean, 0.0)[None, :]
         return out
+
+    def filter_model(self, x: np.ndarray) -> np.ndarray:
+        """Process model signals (n, k) sampled on the measured grid exactly like the measurement
+        (:meth:`condition`, then the comparison filter)."""
+        return _filtered(self.condition(x), self.quantities, self.band, self.fs)
+
+
+def _filtered(x: np.ndarray, quantities: list[str], band: tuple[float, float], fs: float) -> np.ndarray:
+    out = np.empty_like(x)
+    for group in _groups(quantities):
+        out[:, group] = apply_filter(channel_filter(quantities[group[0]], band, fs), x[:, group])
+    return out
 
 
 def _groups(quantities: list[str]) -> list[list[int]]:
@@ -200,15 +234,13 @@ def prepare(passage: Passage, band: tuple[float, float], processing: Processing,
     n = passage.n_samples
     quantities = [passage.sensors[j].quantity for j in columns]
     raw = passage.data[:, columns].copy()
-    valid = np.isfinite(raw)
+    finite = np.isfinite(raw)
+    valid = finite.copy()
     for k in range(raw.shape[1]):
-        runs = nan_runs(raw[:, k])
-        if runs:
-            good = np.flatnonzero(valid[:, k])
-            raw[~valid[:, k], k] = np.interp(np.flatnonzero(~valid[:, k]), good, raw[good, k])
-            g = guard_samples(quantities[k], band[0], band[1], fs)
-            for a, b in runs:
-                valid[max(0, a - g):min(n, b + g), k] = False
+        g = guard_samples(quantities[k], band[0], band[1], fs)
+        for a, b in nan_runs(raw[:, k]):
+            valid[max(0, a - g):min(n, b + g), k] = False
+    raw[~finite] = 0.0  # placeholders only: condition() bridges them
 
     # The quiet stretch before the train: up to the earliest possible entry minus filter spread.
     te = passage.train.entry_time_s - processing.max_offset_s - processing.noise_margin_s
@@ -217,28 +249,31 @@ def prepare(passage: Passage, band: tuple[float, float], processing: Processing,
     window = (edge, i1) if (i1 - edge) / fs >= processing.noise_min_s else None
     # Sensor offsets: the quiet stretch's mean; without one the record mean (acceleration and
     # velocity average to ~0 over a passage, a displacement does not).
+    offset_mask = np.zeros_like(finite)
+    removed = np.zeros(len(columns), dtype=bool)
+    notes: list[tuple[str, str]] = []
     for k, q in enumerate(quantities):
-        seg = raw[window[0]:window[1], k][valid[window[0]:window[1], k]] if window is not None else np.empty(0)
-        if seg.size:
-            raw[:, k] -= seg.mean()
+        if window is not None and finite[window[0]:window[1], k].any():
+            offset_mask[window[0]:window[1], k] = finite[window[0]:window[1], k]
+            removed[k] = True
         elif q != "displacement":
-            raw[:, k] -= raw[valid[:, k], k].mean()
+            offset_mask[:, k] = finite[:, k]
+            removed[k] = True
         else:
-            log.warning("passage %s, sensor %s: no quiet stretch before the train; the displacement offset is "
-                        "not removed", passage.id, passage.sensors[columns[k]].id)
-    y = np.empty_like(raw)
-    for group in _groups(quantities):
-        y[:, group] = apply_filter(channel_filter(quantities[group[0]], band, fs), raw[:, group])
-    noise = np.full(len(columns), np.nan)
+            notes.append((DISPLACEMENT_OFFSET_KEPT, passage.sensors[columns[k]].id))
+    pp = PreparedPassage(passage=passage, columns=columns, sensor_ids=[passage.sensors[j].id for j in columns],
+                         quantities=quantities, y=np.empty_like(raw), valid=valid, band=band,
+                         noise_rms=np.full(len(columns), np.nan), noise_window=window, excluded=excluded,
+                         finite=finite, offset_mask=offset_mask, offset_removed=removed, notes=notes)
+    y = pp.filter_model(raw)
     if window is not None:
         for k in range(len(columns)):
             v = valid[window[0]:window[1], k]
             if v.sum() >= processing.noise_min_s * fs * 0.5:
-                noise[k] = float(np.sqrt(np.mean(y[window[0]:window[1], k][v] ** 2)))
+                pp.noise_rms[k] = float(np.sqrt(np.mean(y[window[0]:window[1], k][v] ** 2)))
     y[~valid] = 0.0
-    return PreparedPassage(passage=passage, columns=columns, sensor_ids=[passage.sensors[j].id for j in columns],
-                           quantities=quantities, y=y, valid=valid, band=band, noise_rms=noise, noise_window=window,
-                           excluded=excluded)
+    pp.y = y
+    return pp
 
 
 def noise_floor(prepared: list[PreparedPassage]) -> tuple[dict[str, float], dict[str, str]]:
