@@ -50,3 +50,44 @@ def test_measured_and_model_signals_get_identical_processing(short_lead_in):
         as_model = np.nan_to_num(p.data[:, pp.columns], nan=123.0)
         out = pp.filter_model(as_model)
         np.testing.assert_allclose(out[pp.valid], pp.y[pp.valid], rtol=0, atol=1e-12)
+
+
+def test_short_lead_in_gets_the_right_noise_floor_and_says_how(short_lead_in, caplog):
+    # 1.0 s of record before the first axle: the quiet stretch before the *earliest possible*
+    # entry (sidecar − 0.5 s − 0.3 s, from 0.25 s) is too short, so every sensor needs another
+    # estimate. The truth's noise is white, 0.005 m/s² at 500 Hz, added after the sensor chain:
+    # in the band it is σ = 0.005·sqrt(2∫|H|⁴df/fs). The fallback must find it within 20 %
+    # (about 3 standard deviations of an rms over ~2 × 50 independent band-limited samples), where
+    # the old estimate from the content above the band was 2–8× too high.
+    camp, passages = short_lead_in
+    with caplog.at_level(logging.WARNING, logger="tbi.compare"):
+        cmp = compare(camp.model, passages)
+    expected = _filtered_white_noise_rms(cmp.data.band[1], 500.0, NOISE)
+    for sid, s in cmp.data.sigma.items():
+        assert s == pytest.approx(expected, rel=0.2), sid
+        assert cmp.data.sigma_source[sid] == "pre-entry fit"
+    lines = [r.getMessage() for r in caplog.records if "noise floor of" in r.getMessage()]
+    assert len(lines) == 1 and "A1, A2, A3, A4" in lines[0] and "fitted entry" in lines[0]
+    assert "(pre-entry fit)" in cmp.report() and lines[0] in cmp.report()
+    d = cmp.to_dict()
+    assert d["noise_floor_source"] == {sid: "pre-entry fit" for sid in cmp.data.sigma}
+    assert d["warnings"] == cmp.warnings == lines
+    # Nothing is missing in these data: the error sits at the floor (1.15: as for long lead-ins).
+    assert cmp.error < 1.15
+
+
+def test_given_noise_levels_win_by_sensor_then_quantity(short_lead_in, tmp_path):
+    camp, passages = short_lead_in
+    data = prepare_dataset(camp.model, passages, Processing(noise={"acceleration": 0.002, "A3": 0.003}))
+    assert data.sigma == {"A1": 0.002, "A2": 0.002, "A3": 0.003, "A4": 0.002}
+    assert set(data.sigma_source.values()) == {"given"} and data.warnings == []
+    # The same from a model file's [noise] table; Processing(noise=...) wins over it.
+    from tbi.model.file import read_model, write_model
+
+    path = write_model(camp.model.with_settings(noise_levels={"acceleration": 0.004}), tmp_path / "m.toml")
+    model = read_model(path)
+    assert "[noise]" in path.read_text() and model.noise_levels == {"acceleration": 0.004}
+    assert prepare_dataset(model, passages).sigma["A1"] == 0.004
+    assert prepare_dataset(model, passages, Processing(noise={"A1": 0.001})).sigma["A1"] == 0.001
+    with pytest.raises(ValueError, match="finite positive"):
+        Processing(noise={"A1": -1.0})

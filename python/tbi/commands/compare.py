@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
+
+from ..errors import InputError
 
 HELP = "compare a model with measured passages (errors, alignment, where it fails)"
 DESCRIPTION = """\
@@ -44,6 +47,9 @@ def add_common(parser) -> None:
     parser.add_argument("--fit-speed", action="store_true", help="also fit a speed correction per passage")
     parser.add_argument("--max-offset", type=float, default=0.5, metavar="S",
                         help="search the entry time within ± S seconds of the sidecar's (default 0.5)")
+    parser.add_argument("--noise", action="append", metavar="KEY=SIGMA", default=[],
+                        help="known noise floor [SI] within the comparison band of a sensor id or a quantity "
+                             "(e.g. acceleration=0.0016); repeatable; wins over the estimate")
     parser.add_argument("--no-plots", action="store_true", help="with --out: skip the plots")
     parser.add_argument("--overwrite", action="store_true", help="replace existing output files")
 
@@ -52,7 +58,23 @@ def processing_from(args):
     from ..compare.processing import Processing
 
     return Processing(band_hz=tuple(args.band) if args.band else None, fit_speed=args.fit_speed,
-                      max_offset_s=args.max_offset)
+                      max_offset_s=args.max_offset, noise=noise_levels(getattr(args, "noise", None) or []) or None)
+
+
+def noise_levels(items: list[str]) -> dict[str, float]:
+    """``["acceleration=0.0016", "A3=0.002"]`` -> {key: σ}; a clear error for anything else."""
+    out: dict[str, float] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        try:
+            sigma = float(value)
+        except ValueError:
+            sigma = math.nan
+        if not sep or not key.strip() or not (math.isfinite(sigma) and sigma > 0):
+            raise InputError(f"--noise {item!r}: expected KEY=SIGMA with a sensor id or quantity and a positive "
+                             "number, e.g. acceleration=0.0016", field="--noise")
+        out[key.strip()] = sigma
+    return out
 
 
 def run(args) -> int:

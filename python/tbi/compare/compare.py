@@ -20,7 +20,7 @@ from .align import PassageFit, align, fit_speed
 from .evidence import Evidence
 from .localise import Localisation, localise
 from .metrics import WINDOW_NAMES, ChannelMetrics, channel_metrics
-from .processing import PreparedPassage, Processing, noise_floor, prepare
+from .processing import NOISE_ABOVE_BAND, NOISE_PRE_ENTRY, NoiseFloor, PreparedPassage, Processing, noise_floor, prepare
 from .report import comparison_dict, text_report
 
 log = logging.getLogger(__name__)
@@ -40,13 +40,15 @@ class Dataset:
     processing: Processing
     sigma: dict[str, float]
     sigma_method: dict[str, str]
+    sigma_source: dict[str, str] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
 
     def weights_sigma(self, pp: PreparedPassage) -> np.ndarray:
         return np.array([self.sigma[s] for s in pp.sensor_ids])
 
     def subset(self, indices: Sequence[int]) -> "Dataset":
         return Dataset([self.passages[i] for i in indices], [self.prepared[i] for i in indices], self.band,
-                       self.processing, self.sigma, self.sigma_method)
+                       self.processing, self.sigma, self.sigma_method, self.sigma_source, self.warnings)
 
     @property
     def excluded(self) -> dict[str, dict[str, str]]:
@@ -68,8 +70,34 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
             log.warning("passage %s, sensor %s not compared: %s", pp.passage.id, sid, why)
         if not pp.sensor_ids:
             raise ValueError(f"passage {pp.passage.id}: no sensor can be compared ({pp.excluded})")
-    sigma, how = noise_floor(prepared)
-    return Dataset(list(passages), prepared, band, processing, sigma, how)
+    given = (getattr(model, "noise_levels", None), processing.noise)
+    floor = noise_floor(prepared, given=given)
+    if any(src == NOISE_ABOVE_BAND for src in floor.source.values()):
+        # No quiet stretch before the earliest possible entry: align once with the provisional
+        # floor, then estimate from the record before each fitted entry time.
+        provisional = Dataset(list(passages), prepared, band, processing, floor.sigma, floor.method)
+        taus = [fit.tau for fit in evaluate(model, provisional, speed_factors=[1.0] * len(prepared))]
+        floor = noise_floor(prepared, given=given, entry_times_s=taus)
+    warnings = _noise_warnings(floor, processing)
+    for w in warnings:
+        log.warning("%s", w)
+    return Dataset(list(passages), prepared, band, processing, floor.sigma, floor.method, floor.source, warnings)
+
+
+def _noise_warnings(floor: NoiseFloor, processing: Processing) -> list[str]:
+    """One line per fallback kind of the noise floor, naming the sensors."""
+    out = []
+    quiet = (f"no quiet stretch of {processing.noise_min_s:g} s before the earliest possible entry "
+             f"(sidecar entry − {processing.max_offset_s:g} s − {processing.noise_margin_s:g} s) in any passage")
+    for src, words in ((NOISE_PRE_ENTRY, "estimated from the record before the fitted entry time (residual of a "
+                                         "smooth fit)"),
+                       (NOISE_ABOVE_BAND, "estimated from the content above the band — an upper bound, likely too "
+                                          "high; give the noise level (Processing(noise=...), --noise, [noise] in "
+                                          "the model file)")):
+        ids = [sid for sid, v in floor.source.items() if v == src]
+        if ids:
+            out.append(f"noise floor of {', '.join(ids)}: {quiet}; {words}")
+    return out
 
 
 def evaluate(model: Model, data: Dataset, *, taus: Sequence[float] | None = None, coarse: bool = True,
@@ -140,6 +168,11 @@ class Comparison:
             num += float(np.sum((fit.residual / sig) ** 2))
             den += float(np.sum((np.where(fit.mask, fit.prepared.y, 0.0) / sig) ** 2))
         return float(np.sqrt(num / den))
+
+    @property
+    def warnings(self) -> list[str]:
+        """What makes the comparison less trustworthy, one line per cause (noise-floor fallbacks, ...)."""
+        return list(self.data.warnings)
 
     def error_by(self, key: str) -> dict:
         """Pooled error/noise grouped by "sensor", "passage" or "window"."""

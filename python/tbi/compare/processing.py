@@ -22,8 +22,11 @@ its filtered signal before the train arrives, pooled over the passages.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, field
 from functools import lru_cache
+from types import MappingProxyType
+from typing import Mapping, Sequence
 
 import numpy as np
 from scipy import signal as sg
@@ -58,6 +61,9 @@ class Processing:
     max_offset_s : the entry time is searched within ± this of the sidecar's value [s].
     fit_speed : also fit a speed correction per passage (re-simulates; off by default).
     speed_range : relative bound of the speed correction (0.03 = ±3 %).
+    noise : given noise floors, sensor id or quantity ("acceleration", ...) -> σ [SI], the rms of
+        the sensor's noise within the comparison band (after the comparison filter); a sensor id
+        wins over its quantity, and a given value over every estimate.
     """
 
     band_hz: tuple[float, float] | None = None
@@ -68,6 +74,15 @@ class Processing:
     max_offset_s: float = 0.5
     fit_speed: bool = False
     speed_range: float = 0.03
+    noise: Mapping[str, float] | None = None
+
+    def __post_init__(self) -> None:
+        if self.noise is not None:
+            levels = dict(self.noise)
+            for key, value in levels.items():
+                if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                    raise ValueError(f"noise[{key!r}]: a noise floor must be a finite positive number, got {value!r}")
+            object.__setattr__(self, "noise", MappingProxyType({str(k): float(v) for k, v in levels.items()}))
 
     def resolve_band(self, model) -> tuple[float, float]:
         """The band [Hz] for ``model`` (fixed by the base model, so every revision is judged alike)."""
@@ -276,42 +291,139 @@ def prepare(passage: Passage, band: tuple[float, float], processing: Processing,
     return pp
 
 
-def noise_floor(prepared: list[PreparedPassage]) -> tuple[dict[str, float], dict[str, str]]:
-    """Noise floor per sensor [SI]: rms of the filtered pre-entry signal pooled over passages.
+#: How a noise floor was obtained (``Dataset.sigma_source``), best first.
+NOISE_GIVEN = "given"
+NOISE_QUIET = "quiet stretch"
+NOISE_PRE_ENTRY = "pre-entry fit"
+NOISE_ABOVE_BAND = "above band"
+#: Shortest pre-entry stretch [s] the fallback estimate accepts (after the filter guards).
+PRE_ENTRY_MIN_S = 0.2
+#: Safety margin [s] between the end of the fallback stretch and the fitted entry time, on top of
+#: the filter's guard (the train's approach can shake the deck slightly before its first axle).
+PRE_ENTRY_MARGIN_S = 0.05
+#: Degree of the smooth fit removed from the pre-entry stretch (offset and a slow drift).
+PRE_ENTRY_DEGREE = 2
 
-    Falls back, for a sensor without any quiet stretch, to the content between 1.5× the band top
-    and 0.8× Nyquist scaled to the band width as for white noise (the method is reported).
 
-    Returns
-    -------
-    (sensor id -> σ, sensor id -> how it was estimated)
+@dataclass
+class NoiseFloor:
+    """The noise floor of every compared sensor and how each was obtained.
+
+    Attributes
+    ----------
+    sigma : sensor id -> σ [SI], rms of the noise within the comparison band.
+    source : sensor id -> one of "given", "quiet stretch", "pre-entry fit", "above band".
+    method : sensor id -> the estimate in words (samples, passages).
+    """
+
+    sigma: dict[str, float]
+    source: dict[str, str]
+    method: dict[str, str]
+
+
+def given_noise(sensor_id: str, quantity: str, *levels: Mapping[str, float] | None) -> float | None:
+    """The user-given σ of a sensor: by its id, else by its quantity; later mappings win."""
+    by_id = [float(lv[sensor_id]) for lv in levels if lv and sensor_id in lv]
+    if by_id:
+        return by_id[-1]
+    by_quantity = [float(lv[quantity]) for lv in levels if lv and quantity in lv]
+    return by_quantity[-1] if by_quantity else None
+
+
+def noise_floor(prepared: list[PreparedPassage], *, given: Sequence[Mapping[str, float] | None] = (),
+                entry_times_s: Sequence[float] | None = None) -> NoiseFloor:
+    """Noise floor per sensor [SI], by the best available estimate (docs/diagnosis.md, "Noise floor"):
+
+    1. ``given`` (sensor id or quantity -> σ);
+    2. the rms of the filtered signal in the quiet stretch before the earliest possible entry,
+       pooled over the passages;
+    3. with ``entry_times_s`` (fitted entry times), the pre-entry stretch up to each fitted entry
+       (less the filter guard): the residual of a quadratic fit, filtered like the comparison,
+       pooled (:func:`pre_entry_noise`);
+    4. last resort: the content between 1.5× the band top and 0.8× Nyquist scaled to the band as
+       white noise — an upper bound (bridge modes above the band count as noise).
     """
     sums: dict[str, list[float]] = {}
     for pp in prepared:
         for k, sid in enumerate(pp.sensor_ids):
-            if np.isfinite(pp.noise_rms[k]):
+            if np.isfinite(pp.noise_rms[k]) and pp.noise_window is not None:
                 i0, i1 = pp.noise_window
                 m = int(pp.valid[i0:i1, k].sum())
-                sums.setdefault(sid, [0.0, 0])
-                sums[sid][0] += pp.noise_rms[k] ** 2 * m
-                sums[sid][1] += m
-    sigma, how = {}, {}
-    for sid, (s, m) in sums.items():
+                acc = sums.setdefault(sid, [0.0, 0.0, 0.0])
+                acc[0] += pp.noise_rms[k] ** 2 * m
+                acc[1] += m
+                acc[2] += 1
+    sigma: dict[str, float] = {}
+    source: dict[str, str] = {}
+    how: dict[str, str] = {}
+    quantities = {sid: q for pp in prepared for sid, q in zip(pp.sensor_ids, pp.quantities)}
+    for sid, q in quantities.items():
+        value = given_noise(sid, q, *given)
+        if value is not None:
+            sigma[sid], source[sid], how[sid] = value, NOISE_GIVEN, "given"
+    for sid, (s, m, n_p) in sums.items():
+        if sid in sigma:
+            continue
         sigma[sid] = float(np.sqrt(s / m))
-        how[sid] = f"rms before the train arrives, {m} samples from {sum(sid in p.sensor_ids for p in prepared)} passages"
+        source[sid] = NOISE_QUIET
+        how[sid] = f"rms before the train arrives, {int(m)} samples from {int(n_p)} passages"
+    if entry_times_s is not None:
+        fallback: dict[str, list[float]] = {}
+        for pp, tau in zip(prepared, entry_times_s):
+            for k, sid in enumerate(pp.sensor_ids):
+                if sid in sigma:
+                    continue
+                est = pre_entry_noise(pp, k, tau)
+                if est is not None:
+                    acc = fallback.setdefault(sid, [0.0, 0.0, 0.0])
+                    acc[0] += est[0] ** 2 * est[1]
+                    acc[1] += est[1]
+                    acc[2] += 1
+        for sid, (s, m, n_p) in fallback.items():
+            sigma[sid] = float(np.sqrt(s / m))
+            source[sid] = NOISE_PRE_ENTRY
+            how[sid] = (f"no quiet stretch: residual of a smooth fit of the record before the fitted entry, "
+                        f"{int(m)} samples from {int(n_p)} passages")
     for pp in prepared:
         for k, sid in enumerate(pp.sensor_ids):
             if sid in sigma:
                 continue
             sigma[sid] = _white_noise_estimate(pp, k)
-            how[sid] = "no quiet stretch: content above the band, scaled as white noise"
+            source[sid] = NOISE_ABOVE_BAND
+            how[sid] = ("no quiet stretch: content above the band, scaled as white noise (an upper bound: "
+                        "bridge response above the band counts as noise)")
     for sid, v in sigma.items():
         if not v > 0:
             raise ValueError(f"sensor {sid}: the noise floor is zero (a synthetic record without noise?); "
                              "add noise or give processing noise explicitly")
-    return sigma, how
+    return NoiseFloor(sigma, source, how)
 
 
+def pre_entry_noise(pp: PreparedPassage, k: int, entry_time_s: float) -> tuple[float, int] | None:
+    """(σ, samples) of channel ``k`` from its record before ``entry_time_s``, or None if too short.
+
+    The raw stretch from the first sample to the entry less the filter guard and
+    :data:`PRE_ENTRY_MARGIN_S` has a quadratic fit removed (offset and drift), goes through the
+    comparison filter, and loses a guard at each end (the filter's edge transients); its rms is
+    the noise within the band. The fit removes 3 of the stretch's ~2·B·T band-limited degrees of
+    freedom (B band width, T length): for T ≥ 0.5 s and B = 30 Hz, σ is low by ≤ 5 %.
+    """
+    fs = pp.fs
+    g = guard_samples(pp.quantities[k], pp.band[0], pp.band[1], fs)
+    end = int(np.floor((entry_time_s - PRE_ENTRY_MARGIN_S) * fs)) - g
+    if end <= 0:
+        return None
+    x = pp.passage.data[:end, pp.columns[k]]
+    finite = np.isfinite(x)
+    if not finite.all():  # use the stretch up to the first gap
+        end = int(np.argmin(finite))
+        x = x[:end]
+    if end - 2 * g < PRE_ENTRY_MIN_S * fs:
+        return None
+    t = np.arange(end) / fs
+    x = x - np.polynomial.polynomial.polyval(t, np.polynomial.polynomial.polyfit(t, x, PRE_ENTRY_DEGREE))
+    y = apply_filter(channel_filter(pp.quantities[k], pp.band, fs), x)[g:end - g]
+    return float(np.sqrt(np.mean(y**2))), int(y.size)
 def _white_noise_estimate(pp: PreparedPassage, k: int) -> float:
     p = pp.passage
     x = p.data[:, pp.columns[k]]

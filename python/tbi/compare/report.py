@@ -37,6 +37,8 @@ def comparison_dict(cmp) -> dict:
         "band_hz": list(cmp.data.band),
         "noise_floor": cmp.data.sigma,
         "noise_floor_method": cmp.data.sigma_method,
+        "noise_floor_source": cmp.data.sigma_source,
+        "warnings": cmp.warnings,
         "error_to_noise": cmp.error,
         "nrmse": cmp.nrmse,
         "error_by_sensor": cmp.error_by("sensor"),
@@ -58,8 +60,11 @@ def text_report(cmp) -> str:
     lo, hi = cmp.data.band
     lines = [cmp.model.describe(),
              f"{len(cmp.fits)} passages, band {lo:g}-{hi:g} Hz; noise floor "
-             + ", ".join(f"{s} {v:.3g}" for s, v in cmp.data.sigma.items()),
-             f"error: {cmp.error:.3g} × noise floor, NRMSE {100 * cmp.nrmse:.3g} %", ""]
+             + ", ".join(f"{s} {v:.3g} ({cmp.data.sigma_source.get(s, 'estimated')})"
+                         for s, v in cmp.data.sigma.items()),
+             f"error: {cmp.error:.3g} × noise floor, NRMSE {100 * cmp.nrmse:.3g} %"]
+    lines += [f"warning: {w}" for w in cmp.warnings]
+    lines.append("")
     lines.append("passage  train          speed km/h  entry offset ms  speed factor  error/noise  worst sensor")
     per = {}
     for m in cmp.metrics:

@@ -40,6 +40,10 @@ solver settings, the trains by measured name, and the effects added by ``tbi dia
     profile = "track_profile.csv"    # candidate (VBI): a measured profile (tbi.track layout), or
                                      # irregularity = "german-low", seed = 7, band_m = [3, 25]
 
+    [noise]                          # optional: known noise floors [SI] within the comparison band,
+    acceleration = 0.0016            # by quantity or by sensor id (an id wins); else estimated
+    A3 = 0.002
+
     [[effect]]                       # optional, in order; written by tbi diagnose --apply
     name = "damping"
     zeta = 0.021
@@ -69,7 +73,7 @@ FORMAT = "tbi.model/1"
 #: The beam-model file of tbi.update (docs/updating.md), accepted as a model and in [structure] file.
 BEAM_MODEL_FORMAT = "tbi.beam-model/1"
 
-_TOP = {"format", "name", "structure", "modes", "dynamics", "solver", "trains", "track", "effect"}
+_TOP = {"format", "name", "structure", "modes", "dynamics", "solver", "trains", "track", "noise", "effect"}
 # [track]: the track's vertical irregularity (a measured profile file, or a spectrum + seed), for the
 # irregularity candidate of tbi diagnose (VBI runs).
 _TRACK_TABLE = {"profile", "irregularity", "seed", "band_m", "harmonics", "grid_spacing_m", "amplitude"}
@@ -125,9 +129,11 @@ def read_model(path: str | Path) -> Model:
         refs[key] = value if value in _catalogue_names() else str((f.path.parent / value).resolve())
 
     irregularity = _track_irregularity(f, f.table(doc, "track"))
+    noise_table = f.table(doc, "noise")
+    noise = {key: f.get_number(noise_table, key, table="noise", above=0.0) for key in noise_table}
     try:
         model = Model(structure=structure, modes=modes, damping=damping, max_frequency_hz=fmax, trains=trains,
-                      dt=dt, method=method, name=name, track_irregularity=irregularity)
+                      dt=dt, method=method, name=name, track_irregularity=irregularity, noise_levels=noise)
     except (ValueError, InputError) as e:
         raise f.error(str(e)) from None
     model.train_refs = refs
@@ -354,6 +360,8 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
     track = _track_table(getattr(model, "track_irregularity", None))
     if track is not None:
         doc["track"] = track
+    if model.noise_levels:
+        doc["noise"] = dict(model.noise_levels)
     if model.effects:
         doc["effect"] = [{"name": a.name, **{k: float(v) for k, v in a.params.items()}} for a in model.effects]
     return dumps(doc, comment=comment or None)

@@ -171,6 +171,9 @@ class Model:
         (FE models only; :mod:`tbi.model.static`).
     track_irregularity : the track's vertical profile (a :class:`tbi.track.Irregularity`: a
         measured file, or a spectrum with its seed) for the ``irregularity`` candidate (VBI).
+    noise_levels : known noise floors, sensor id or quantity -> σ [SI] within the comparison band
+        (used by :func:`tbi.compare.compare` instead of estimating them; ``Processing(noise=...)``
+        wins over these).
     """
 
     def __init__(self, structure: BeamModel | Structure | None = None, modes: ModeData | None = None, *,
@@ -178,7 +181,7 @@ class Model:
                  trains: Mapping[str, Any] | None = None, dt: float | None = None, method: str = "exact",
                  name: str = "", effects: Sequence[AppliedEffect] = (), ritz_springs: bool = True,
                  static_correction: bool = True, track_irregularity: Irregularity | None = None,
-                 _cache: _Cache | None = None) -> None:
+                 noise_levels: Mapping[str, float] | None = None, _cache: _Cache | None = None) -> None:
         if (structure is None) == (modes is None):
             raise ValueError("Model: give exactly one of structure (a BeamModel) or modes (a ModeData)")
         if isinstance(structure, BeamModel):
@@ -208,6 +211,11 @@ class Model:
         self.ritz_springs = bool(ritz_springs)
         self.static_correction = bool(static_correction)
         self.track_irregularity = track_irregularity
+        self.noise_levels: dict[str, float] = {}
+        for key, value in dict(noise_levels or {}).items():
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise ValueError(f"noise_levels[{key!r}]: must be a finite positive number, got {value!r}")
+            self.noise_levels[str(key)] = float(value)
         self._cache = _cache or _Cache()
         self._max_frequency_hz = max_frequency_hz
 
@@ -217,7 +225,7 @@ class Model:
                   max_frequency_hz=self.max_frequency_hz, trains=self.trains, dt=self.dt, method=self.method,
                   name=self.name, effects=self.effects, ritz_springs=self.ritz_springs,
                   static_correction=self.static_correction, track_irregularity=self.track_irregularity,
-                  _cache=self._cache)
+                  noise_levels=self.noise_levels, _cache=self._cache)
         kw.update(changes)
         if kw["structure"] is not None:
             kw["modes"] = None
