@@ -91,3 +91,19 @@ def test_given_noise_levels_win_by_sensor_then_quantity(short_lead_in, tmp_path)
     assert prepare_dataset(model, passages, Processing(noise={"A1": 0.001})).sigma["A1"] == 0.001
     with pytest.raises(ValueError, match="finite positive"):
         Processing(noise={"A1": -1.0})
+
+
+def test_a_mode_cut_off_below_the_band_is_warned(caplog):
+    # Band to 42 Hz, modes only to 35 Hz: the 39 Hz modes respond in the band but are missing.
+    # (The data come from tbi.synth's truth with modes to 90 Hz.)
+    camp = viaduct_campaign([], n_passages=1)
+    passages, _ = generate(camp)
+    model = camp.model.with_settings(max_frequency_hz=35.0)
+    with caplog.at_level(logging.WARNING, logger="tbi.compare"):
+        cmp = compare(model, passages, Processing(band_hz=(0.0, 42.0)))
+    lines = [w for w in cmp.warnings if "incoherent mode cut-off" in w]
+    assert len(lines) == 1 and "end at 35 Hz" in lines[0] and "42 Hz" in lines[0] and "39 Hz" in lines[0]
+    assert lines[0] in cmp.report() and lines[0] in cmp.to_dict()["warnings"]
+    assert any(lines[0] == r.getMessage() for r in caplog.records)
+    # The default cut-off (2 × the band top) is coherent: no warning.
+    assert not [w for w in compare(camp.model, passages).warnings if "cut-off" in w]

@@ -79,9 +79,47 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
         taus = [fit.tau for fit in evaluate(model, provisional, speed_factors=[1.0] * len(prepared))]
         floor = noise_floor(prepared, given=given, entry_times_s=taus)
     warnings = _noise_warnings(floor, processing)
+    cutoff = cutoff_warning(model, band)
+    if cutoff:
+        warnings.append(cutoff)
     for w in warnings:
         log.warning("%s", w)
     return Dataset(list(passages), prepared, band, processing, floor.sigma, floor.method, floor.source, warnings)
+
+
+def cutoff_warning(model: Model, band: tuple[float, float]) -> str | None:
+    """A warning when the model's modes end below the comparison band's top (None if coherent).
+
+    Modes between the cut-off and the band top respond in the band but are missing from the model,
+    so the comparison would judge the model on physics it was told to leave out. The default
+    cut-off is 2 × the band top (docs/diagnosis.md, "The model").
+    """
+    top = float(band[1])
+    fmax = float(model.max_frequency_hz)
+    if model.is_fe:
+        if fmax >= top:
+            return None
+        try:
+            assert model.structure is not None
+            freqs = model.structure.solve(max_frequency_hz=top).frequencies_hz
+            missing = [float(f) for f in freqs if fmax < f <= top]
+        except Exception as e:  # the warning must not stop the comparison
+            log.debug("cut-off check: %s", e)
+            missing = []
+        ends = f"the model's modes end at {fmax:.3g} Hz"
+    else:
+        assert model.base_modes is not None
+        available = np.asarray(model.base_modes.frequencies_hz, float)
+        kept_top = min(fmax, float(available.max())) if available.size else 0.0
+        if kept_top >= top:
+            return None
+        missing = [float(f) for f in available if kept_top < f <= top]
+        ends = (f"the model's modes end at {kept_top:.3g} Hz" + ("" if fmax <= available.max() else
+                                                                   " (the last mode of the mode file)"))
+    named = (f"; missing in the band: {', '.join(f'{f:.3g}' for f in dict.fromkeys(round(f, 2) for f in missing))} Hz"
+             if missing else "")
+    return (f"incoherent mode cut-off: {ends}, below the comparison band top {top:.3g} Hz{named} — raise "
+            f"max_frequency_hz to ≥ {2 * top:.3g} Hz (2 × the band top, the default) or lower the band")
 
 
 def _noise_warnings(floor: NoiseFloor, processing: Processing) -> list[str]:
