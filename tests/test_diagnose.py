@@ -111,7 +111,7 @@ def test_effect_free_data_accept_nothing(tmp_path):
                               "best_gain": max(c.gain for c in diag.rounds[0].candidates if c.gain is not None)}
     assert diag.found == []
     assert diag.rounds[0].best is None
-    assert "nothing explains the residual beyond noise" in diag.verdict()
+    assert "the model agrees with the measurements within noise" in diag.verdict()
     assert diag.ledger.errors[0] < 1.15
 
 

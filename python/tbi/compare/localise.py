@@ -180,6 +180,26 @@ def localise(cmp, evidence: Callable[[Any], Evidence] = gather) -> Localisation:
     return loc
 
 
+def where_it_fails(loc: Localisation) -> str:
+    """One line: the sensors, band, time window and speeds holding most of the residual."""
+    parts = []
+    worst = sorted(loc.sensors, key=lambda d: -d["error_to_noise"])[:3]
+    if worst:
+        parts.append("sensors " + ", ".join(f"{d['sensor']} ({d['error_to_noise']:.3g}×)" for d in worst))
+    if loc.bands:
+        wb = max(loc.bands, key=lambda d: d["residual_share"])
+        parts.append(f"band {wb['band']} ({100 * wb['residual_share']:.0f} % of the residual)")
+    if loc.windows:
+        ww = max(loc.windows, key=lambda d: d["error_to_noise"])
+        parts.append(f"{_window_phrase(ww['window'])} ({ww['error_to_noise']:.3g}×)")
+    speeds = [s for s in loc.speeds if s["error_to_noise"] is not None]
+    if speeds:
+        ws = max(speeds, key=lambda s: s["error_to_noise"])
+        parts.append(f"worst at {ws['speed_kmh']:.0f} km/h ({ws['train']}, {ws['error_to_noise']:.3g}×"
+                     + (", near resonance)" if ws["near_resonance"] else ")"))
+    return "; ".join(parts)
+
+
 def _window_phrase(w: str) -> str:
     return {"before entry": "before the train arrives", "entry": "while the train enters",
             "on bridge": "while the train is on the bridge", "exit": "while the train leaves",

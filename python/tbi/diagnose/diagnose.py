@@ -7,10 +7,14 @@ rank by held-out error reduction. A candidate is **accepted** when, on the held-
 
 * it removes at least ``min_gain`` = 0.1 of the noise variance: E²_before − E²_after ≥ 0.1
   (E = rms residual / noise floor, so E² = 1 is pure noise), and at least 2 % of E²_before;
-* and at least one parameter lies more than 3 σ from its "no effect" value.
+* at least one parameter lies more than 3 σ from its "no effect" value;
+* and the effect is physically large enough to be a finding (:meth:`Effect.physical_size`: a
+  frequency scale ≥ 0.5 % from 1, a damping change ≥ 0.1 % of critical, ..., each effect
+  justifies its threshold) — a statistically certain but physically null change is not one.
 
-If no candidate is accepted the answer is "nothing explains the residual beyond noise" (and the
-round says how close the model is to the noise floor). :func:`diagnose` with ``apply=True``
+If no candidate is accepted the answer is "the model agrees with the measurements within noise"
+when the error is ≤ :data:`AGREES_WITHIN` × the noise floor, else "the model is still wrong … no
+catalogue effect explains it" with where the residual sits (sensors, band, window, speed). :func:`diagnose` with ``apply=True``
 applies the best accepted candidate, refits the parameters of *all* applied effects jointly on
 all passages (this untangles two effects whose first fits were biased by each other), tries
 replacing each earlier pick by its rivals of that round (:func:`_revisit` — greedy addition can
@@ -33,8 +37,10 @@ from typing import Sequence
 
 from ..compare.compare import Comparison, Dataset, compare, error_of, evaluate, prepare_dataset
 from ..compare.evidence import Evidence, gather
+from ..compare.localise import where_it_fails
 from ..compare.processing import Processing
-from ..model.effect import Effect, Screening
+from ..measure.passage import Passage
+from ..model.effect import Effect, PhysicalSize, Screening
 from ..model.model import Model
 from .catalogue import catalogue as full_catalogue
 from .catalogue import get_effect
@@ -48,6 +54,9 @@ log = logging.getLogger(__name__)
 MIN_GAIN = 0.1
 MIN_RELATIVE_GAIN = 0.02
 MIN_SIGNIFICANCE = 3.0
+#: Error / noise up to which a model with nothing to add "agrees within noise" (the hidden-effect
+#: tests end at ≤ 1.5 × noise on data from a richer truth); above it the model is still wrong.
+AGREES_WITHIN = 1.5
 #: Candidates within this fraction of the winner's held-out gain are its rivals, revisited later.
 RIVAL_FRACTION = 0.5
 
@@ -73,6 +82,7 @@ class Candidate:
     fit: FitResult | None = None
     held_before: float | None = None
     held_after: float | None = None
+    size: PhysicalSize | None = None
 
     @property
     def name(self) -> str:
@@ -110,6 +120,8 @@ class Candidate:
                 "fit_error_after": None if self.fit is None else self.fit.error_after,
                 "held_out_error_before": self.held_before, "held_out_error_after": self.held_after,
                 "held_out_gain": self.gain, "held_out_reduction": self.reduction,
+                "physical_size": None if self.size is None else {"ratio_to_threshold": self.size.ratio,
+                                                                 "words": self.size.words},
                 "nfev": None if self.fit is None else self.fit.nfev,
                 "elapsed_s": None if self.fit is None else self.fit.elapsed_s,
                 "signature": self.effect.signature}
@@ -134,7 +146,7 @@ class Round:
 
     @property
     def best(self) -> Candidate | None:
-        """The best accepted candidate, or None: nothing explains the residual beyond noise."""
+        """The best accepted candidate, or None: no catalogue effect explains the residual."""
         acc = [c for c in self.ranked if c.status == "accepted"]
         return acc[0] if acc else None
 
@@ -144,9 +156,16 @@ class Round:
             b = self.best
             return (f"{b.effect.title} explains the residual: held-out error {b.held_before:.3g} -> "
                     f"{b.held_after:.3g} × noise ({b.reduction:.3g}× lower)")
-        return (f"nothing explains the residual beyond noise (error {e:.3g} × the noise floor; no candidate "
-                f"removes ≥ {MIN_GAIN:g} noise variance on held-out passages with a parameter ≥ {MIN_SIGNIFICANCE:g} σ "
-                f"from its null value)")
+        null = [c for c in self.candidates if c.status == "rejected" and c.reason.startswith("physically null")]
+        aside = ("; physically null fits rejected: " + ", ".join(f"{c.name} ({c.size.words})" for c in null
+                                                                  if c.size is not None)) if null else ""
+        if e <= AGREES_WITHIN:
+            return (f"the model agrees with the measurements within noise (error {e:.3g} × the noise floor); "
+                    f"nothing needs to be added{aside}")
+        return (f"the model is still wrong: error {e:.3g} × the noise floor, and no catalogue effect explains it "
+                f"(none removes ≥ {MIN_GAIN:g} noise variance on held-out passages with a parameter ≥ "
+                f"{MIN_SIGNIFICANCE:g} σ from its null value and a physical size above its threshold); "
+                f"where: {where_it_fails(self.comparison.localise())}{aside}")
 
 
 @dataclass
@@ -230,6 +249,7 @@ def diagnose_round(model: Model, data: Dataset, comparison: Comparison, *,
             c.status, c.reason = "failed", f"fit failed: {error}"
             continue
         c.fit, c.held_before, c.held_after = fit, held_before, after
+        c.size = _physical_size(c, model, data.passages[held_idx[0]] if held_idx else data.passages[0])
         c.status, c.reason = _judge(c)
         log.info("%-18s held-out %.3f -> %.3f (gain %.3g), %s", c.name, held_before, after, c.gain, c.status)
     return Round(model, comparison, evidence, out, time.perf_counter() - t0)
@@ -284,6 +304,17 @@ def _run(todo: list[int], workers: int | None, progress) -> dict:
     return results
 
 
+def _physical_size(c: Candidate, model: Model, passage: Passage) -> PhysicalSize | None:
+    """The fitted candidate's physical size (None: no threshold, or it could not be evaluated)."""
+    if c.fit is None:
+        return None
+    try:
+        return c.effect.physical_size(c.params, model, passage)
+    except Exception as e:  # a user effect's size must not stop the diagnosis
+        log.warning("effect %s: physical size failed: %s", c.name, e)
+        return None
+
+
 def _judge(c: Candidate) -> tuple[str, str]:
     g = c.gain
     need = max(MIN_GAIN, MIN_RELATIVE_GAIN * c.held_before**2)
@@ -292,6 +323,8 @@ def _judge(c: Candidate) -> tuple[str, str]:
                             "does not lower the held-out error")
     if c.fit.significance < MIN_SIGNIFICANCE:
         return "rejected", f"parameters within {c.fit.significance:.2g} σ of 'no effect'"
+    if c.size is not None and c.size.ratio < 1.0:
+        return "rejected", f"physically null: {c.size.words}"
     if math.isinf(c.fit.significance):  # a model switch (VBI): no parameter value means "absent"
         return "accepted", f"held-out error × {1 / c.reduction:.3g} (a model switch: decided by the held-out gain)"
     return "accepted", f"held-out error × {1 / c.reduction:.3g}, parameters {c.fit.significance:.3g} σ from 'no effect'"

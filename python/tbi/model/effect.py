@@ -65,6 +65,9 @@ class Parameter:
         so that the misfit is not flat at the null value.
     grid : number of points of a coarse search over [lower, upper] before the local fit; use it
         for parameters that move natural frequencies, whose misfit has many local minima.
+    min_change : the smallest |value − null| that is a physical change worth reporting (0: no
+        such threshold); a fitted effect smaller than this is not accepted however significant
+        statistically (:meth:`Effect.physical_size`). Each effect justifies its value.
     """
 
     name: str
@@ -77,6 +80,7 @@ class Parameter:
     log: bool = False
     square: bool = False
     grid: int = 0
+    min_change: float = 0.0
 
     def __post_init__(self) -> None:
         if not (self.lower < self.upper):
@@ -118,6 +122,36 @@ class EffectContext:
     passage: "Passage"
     model: "Model"
     notes: list[str] = field(default_factory=list)
+
+
+#: Smallest relative change of a natural frequency that is a physical finding: 0.5 %. Measured
+#: frequencies of one bridge move by more than that with temperature and amplitude (day-night
+#: 1–2 % on concrete decks), and frequency-moving effects (stiffness, added mass, bearings, joint
+#: springs) are judged by it alike.
+MIN_FREQUENCY_CHANGE = 0.005
+#: Modes watched by :func:`frequency_change`.
+FREQUENCY_CHANGE_MODES = 4
+
+
+@dataclass(frozen=True)
+class PhysicalSize:
+    """How large a fitted effect is physically: ``ratio`` = size / smallest change worth reporting
+    (≥ 1: a physical change), and the comparison in words."""
+
+    ratio: float
+    words: str
+
+
+def frequency_change(effect: "Effect", params: Mapping[str, float], model: "Model", passage: "Passage") -> float:
+    """Largest relative change of the first :data:`FREQUENCY_CHANGE_MODES` natural frequencies that
+    ``effect`` with ``params`` makes to ``model`` (mode solves only, no simulation)."""
+    import numpy as np
+
+    before = np.sort(np.asarray(model.bridge_for(passage)[0].frequencies_hz, float))[:FREQUENCY_CHANGE_MODES]
+    after = np.sort(np.asarray(model.with_effect(effect, params).bridge_for(passage)[0].frequencies_hz,
+                               float))[:FREQUENCY_CHANGE_MODES]
+    k = min(before.size, after.size)
+    return float(np.max(np.abs(after[:k] / before[:k] - 1.0))) if k else 0.0
 
 
 @dataclass(frozen=True)
@@ -173,6 +207,26 @@ class Effect:
         """None if the effect can be applied to ``model``, else the reason it cannot."""
         return None
 
+    def physical_size(self, params: Mapping[str, float], model: "Model",
+                      passage: "Passage") -> PhysicalSize | None:
+        """The fitted effect's physical size against the smallest change worth reporting, or None
+        when the effect has no such threshold (then only the statistical tests decide).
+
+        Default: the largest |value − null| / ``Parameter.min_change`` over the parameters that
+        declare a threshold (override for effects judged otherwise, e.g. by frequency change).
+        """
+        best: PhysicalSize | None = None
+        for p in self.parameters(model, tuple(_sensor_ids(params, self))):
+            if p.min_change <= 0 or p.name not in params or not math.isfinite(p.null):
+                continue
+            change = abs(float(params[p.name]) - p.null)
+            ratio = change / p.min_change
+            if best is None or ratio > best.ratio:
+                best = PhysicalSize(ratio, f"{p.name} = {float(params[p.name]):.5g} differs from its 'no effect' "
+                                           f"value {p.null:.5g} by {change:.3g} {p.unit} (threshold "
+                                           f"{p.min_change:.3g} {p.unit})")
+        return best
+
     # -------------------------------------------------------------- hooks (identity)
     def modify_structure(self, structure, params: Mapping[str, float], ctx: EffectContext):
         return structure
@@ -211,6 +265,14 @@ class Effect:
 
     def __repr__(self) -> str:
         return f"<effect {self.name}: {self.title}>"
+
+
+def _sensor_ids(params: Mapping[str, float], effect: "Effect") -> list[str]:
+    """Sensor ids named by per-sensor parameters (``<prefix><id>``), for :meth:`Effect.parameters`."""
+    prefix = getattr(effect, "prefix", "")
+    if not prefix:
+        return []
+    return [k[len(prefix):] for k in params if k.startswith(prefix)]
 
 
 @dataclass(frozen=True)

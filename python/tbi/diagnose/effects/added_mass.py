@@ -19,6 +19,9 @@ class AddedMass(Effect):
     the heavier deck). With lumped point masses in the model that is no longer exact, and the FE
     model is changed (``Span.added_mass``) and re-solved instead; ``fe=True`` forces that route
     (the synthetic truth uses it, so that it does not share the shortcut).
+
+    Smallest finding: μ ≥ 1 % of the deck mass, the mass that lowers the frequencies by 0.5 %
+    (1/√1.01), the threshold of the stiffness effect — the two are told apart by amplitude only.
     """
 
     name = "added_mass"
@@ -34,7 +37,7 @@ class AddedMass(Effect):
         return model.is_fe and (self.fe or bool(model.structure.beam.point_masses))
 
     def parameters(self, model=None, sensor_ids=()):
-        return (Parameter("mass_ratio", "-", 0.0, 0.6, null=0.0, initial=0.05, grid=13,
+        return (Parameter("mass_ratio", "-", 0.0, 0.6, null=0.0, initial=0.05, grid=13, min_change=0.01,
                           description="added mass / deck mass per length"),)
 
     def modify_structure(self, structure, params, ctx):

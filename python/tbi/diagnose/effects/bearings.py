@@ -5,7 +5,14 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ...model.effect import Effect, Parameter, Screening
+from ...model.effect import MIN_FREQUENCY_CHANGE, Effect, Parameter, PhysicalSize, Screening, frequency_change
+
+
+def _frequency_size(effect: Effect, params, model, passage) -> PhysicalSize:
+    """Size of a spring effect: the largest change of the first frequencies against 0.5 %."""
+    change = frequency_change(effect, params, model, passage)
+    return PhysicalSize(change / MIN_FREQUENCY_CHANGE, f"changes the first frequencies by up to {100 * change:.3g} % "
+                                                      f"(threshold {100 * MIN_FREQUENCY_CHANGE:g} %)")
 
 
 class ElasticBearings(Effect):
@@ -14,6 +21,10 @@ class ElasticBearings(Effect):
     Elastomeric bearings and soft abutments lower the frequencies, the first bending mode more
     than the higher ones (its end rotation is largest relative to its curvature). FE level,
     re-solved and cached; fitted on a log scale.
+    
+    Smallest finding: bearings that move one of the first four frequencies by ≥ 0.5 %
+    (:data:`tbi.model.effect.MIN_FREQUENCY_CHANGE`, the stiffness effect's threshold): a stiffer
+    bearing is "rigid" for every measurement.
     """
 
     name = "elastic_bearings"
@@ -35,6 +46,9 @@ class ElasticBearings(Effect):
             return structure
         supports = tuple(dataclasses.replace(s, kz=kz) for s in structure.beam.supports)
         return dataclasses.replace(structure, beam=dataclasses.replace(structure.beam, supports=supports))
+
+    def physical_size(self, params, model, passage):
+        return _frequency_size(self, params, model, passage)
 
     def describe(self, params):
         return f"elastic bearings kz = {params['kz']:.3g} N/m"

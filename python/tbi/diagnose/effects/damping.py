@@ -6,12 +6,20 @@ import numpy as np
 
 from ...model.effect import Effect, Parameter, Screening
 
+#: Smallest damping change [-] that is a finding (docstring of :class:`ModalDamping`).
+MIN_DAMPING_CHANGE = 0.001
+
 
 class ModalDamping(Effect):
     """One damping ratio ζ for every mode instead of the model's.
 
     Modal level: ``Bridge.with_damping`` (no re-solve). Bridges are often more (ballast,
     bearings, joints) or less damped than the EN 1991-2 Table 6.6 lower bounds a design model uses.
+
+    Smallest finding: |ζ − ζ_model| ≥ 0.1 % of critical (:data:`MIN_DAMPING_CHANGE`). Damping
+    identified from repeated passages of one bridge scatters by more than that, and EN 1991-2
+    Table 6.6 itself moves in steps of ~0.1–0.5 % per span class; a smaller change does not alter
+    a design check.
     """
 
     name = "damping"
@@ -22,7 +30,7 @@ class ModalDamping(Effect):
 
     def parameters(self, model=None, sensor_ids=()):
         z0 = 0.01 if model is None else float(np.mean(model.damping))
-        return (Parameter("zeta", "-", 0.001, 0.10, null=z0, initial=z0,
+        return (Parameter("zeta", "-", 0.001, 0.10, null=z0, initial=z0, min_change=MIN_DAMPING_CHANGE,
                           description="modal damping ratio of every mode"),)
 
     def modify_bridge(self, bridge, params, ctx):

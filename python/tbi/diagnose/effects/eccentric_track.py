@@ -32,6 +32,10 @@ class EccentricTrack(Effect):
     is harmless on the axis but makes a twisted rail line flat at every node, a ripple the
     loads feel). Needs rx on the rail nodes (every tbi.fe model; mode files if they carry
     rotations). The static correction of the omitted modes moves with the rails.
+
+    Smallest finding: |Δe| ≥ 5 cm. The lateral position of a ballasted track wanders by about that
+    (alignment tolerances of a few cm, the rails' own play), so a smaller offset describes the
+    track's tolerance, not a modelling error of its position.
     """
 
     name = "eccentric_track"
@@ -41,7 +45,7 @@ class EccentricTrack(Effect):
                  "centre line; spectral peaks the model has modes for but does not excite")
 
     def parameters(self, model=None, sensor_ids=()):
-        return (Parameter("offset_m", "m", -3.0, 3.0, null=0.0, initial=0.3,
+        return (Parameter("offset_m", "m", -3.0, 3.0, null=0.0, initial=0.3, min_change=0.05,
                           description="transverse shift of the track axis (+y left, looking towards +x)"),)
 
     def available(self, model):

@@ -49,6 +49,10 @@ class LoadDistribution(Effect):
     Train level: every axle becomes 3 × ``points_per_sleeper`` load points (default 2: six per axle;
     an AxleTrain with more axles, no core change). The parameter is the effective sleeper spacing a [m] of the kernel of
     :func:`distribution_kernel` (0 = point loads).
+
+    Smallest finding: a ≥ 5 cm. The kernel's transfer cos²(πa/λ)·sinc(a/λ) at the shortest in-band
+    wavelength of a 30 Hz band at 160 km/h (λ = 1.5 m) is 0.987 for a = 5 cm: a 1.3 % change,
+    below an accelerometer's calibration uncertainty.
     """
 
     name = "load_distribution"
@@ -66,7 +70,7 @@ class LoadDistribution(Effect):
         return None
 
     def parameters(self, model=None, sensor_ids=()):
-        return (Parameter("spacing_m", "m", 0.0, 1.5, null=0.0, initial=0.4, square=True,
+        return (Parameter("spacing_m", "m", 0.0, 1.5, null=0.0, initial=0.4, square=True, min_change=0.05,
                           description="effective sleeper spacing of the 1/4-1/2-1/4 distribution"),)
 
     def modify_train(self, train, params, ctx):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...model.effect import Effect, Parameter, Screening
+from ...model.effect import Effect, Parameter, PhysicalSize, Screening
 
 
 class _PerSensor(Effect):
@@ -12,6 +12,17 @@ class _PerSensor(Effect):
     lower = upper = null = 0.0
     unit = ""
     skip_first = False
+    min_change = 0.0  # smallest |value − null| of one sensor that is a finding (see each class)
+
+    def physical_size(self, params, model, passage):
+        changes = {k[len(self.prefix):]: abs(float(v) - self.null) for k, v in params.items()
+                   if k.startswith(self.prefix)}
+        if not changes or self.min_change <= 0:
+            return None
+        worst = max(changes, key=lambda s: changes[s])
+        return PhysicalSize(changes[worst] / self.min_change,
+                            f"largest {self.title} change {changes[worst]:.3g} {self.unit} at {worst} "
+                            f"(threshold {self.min_change:.3g} {self.unit})")
 
     def parameters(self, model=None, sensor_ids=()):
         ids = list(sensor_ids)[1:] if self.skip_first else list(sensor_ids)
@@ -32,13 +43,18 @@ class _PerSensor(Effect):
 
 
 class SensorGain(_PerSensor):
-    """Measured = gain × true, per sensor (sensitivity or calibration error, wrong unit factor)."""
+    """Measured = gain × true, per sensor (sensitivity or calibration error, wrong unit factor).
+
+    Smallest finding: |g − 1| ≥ 1 %, the calibration uncertainty of a good accelerometer chain
+    (1–2 % on a certificate); a smaller gain is within the sensor's own tolerance.
+    """
 
     name = "sensor_gain"
     title = "sensor gain"
     description = "per-sensor factor between the true and the recorded signal"
     signature = "one sensor's residual is a constant fraction of its signal in every passage and window"
     prefix, unit, lower, upper, null = "gain_", "-", 0.5, 2.0, 1.0
+    min_change = 0.01
 
     def modify_response(self, response, params, ctx):
         return response.with_sensor_changes(gains=response.gains * self._values(response, params, 1.0))
@@ -62,6 +78,9 @@ class SensorDelay(_PerSensor):
 
     A common delay of all sensors is absorbed by the fitted entry time, so the first sensor is the
     reference and the others get a delay each.
+
+    Smallest finding: |δ| ≥ 1 ms, half a sample at 500 Hz and 11° of phase at a 30 Hz band top —
+    below it a delay is the channel skew of a DAQ and the interpolation of the comparison.
     """
 
     name = "sensor_delay"
@@ -69,6 +88,7 @@ class SensorDelay(_PerSensor):
     description = "per-sensor time offset relative to the first sensor"
     signature = "one sensor's residual looks like the derivative of its signal (a shift), the same in every passage"
     prefix, unit, lower, upper, null = "delay_", "s", -0.05, 0.05, 0.0
+    min_change = 1e-3
     skip_first = True
 
     def modify_response(self, response, params, ctx):

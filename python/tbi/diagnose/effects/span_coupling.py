@@ -8,6 +8,7 @@ import numpy as np
 
 from ...model.effect import Effect, Parameter, Screening
 from ...model.structure import JointSpring
+from .bearings import _frequency_size
 
 
 def _ei_over_l(model) -> float:
@@ -23,6 +24,9 @@ class SpanCoupling(Effect):
     stiffens, the one in antiphase does not, and a measured peak splits in two. FE level: a spring
     k_rot [N·m/rad] on (θy_a − θy_b) at each joint (:class:`tbi.model.JointSpring`); re-solved, cached.
     Fitted on a log scale between 1e-5 (no measurable effect) and 100 × EI/L of the spans.
+
+    Smallest finding: a coupling that moves one of the first four frequencies by ≥ 0.5 % (the
+    stiffness effect's threshold, :data:`tbi.model.effect.MIN_FREQUENCY_CHANGE`).
     """
 
     name = "span_coupling"
@@ -50,6 +54,9 @@ class SpanCoupling(Effect):
         others = tuple(s for s in structure.joint_springs if s.k_rot == 0)
         springs = tuple(JointSpring(j, k_rot=k) for j in structure.joints())
         return dataclasses.replace(structure, joint_springs=others + springs)
+
+    def physical_size(self, params, model, passage):
+        return _frequency_size(self, params, model, passage)
 
     def describe(self, params):
         return f"joint coupling k_rot = {params['k_rot']:.3g} N·m/rad"

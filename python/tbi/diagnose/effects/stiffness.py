@@ -6,13 +6,17 @@ import dataclasses
 
 import numpy as np
 
-from ...model.effect import Effect, Parameter, Screening
+from ...model.effect import MIN_FREQUENCY_CHANGE, Effect, Parameter, Screening
 
 
 class FrequencyScale(Effect):
     """Every natural frequency × s with the mode shapes kept: stiffness × s² (e.g. concrete E, cracking).
 
     Modal level: ``Bridge.with_frequency_scale`` (no re-solve).
+
+    Smallest finding: |s − 1| ≥ 0.5 % (:data:`tbi.model.effect.MIN_FREQUENCY_CHANGE`): measured
+    frequencies of one bridge move by more than that with temperature and vibration amplitude, so
+    a smaller scale is not a stiffness an engineer could act on, however well determined.
     """
 
     name = "stiffness"
@@ -23,6 +27,7 @@ class FrequencyScale(Effect):
 
     def parameters(self, model=None, sensor_ids=()):
         return (Parameter("scale", "-", 0.80, 1.25, null=1.0, initial=1.0, grid=19,
+                          min_change=MIN_FREQUENCY_CHANGE,
                           description="factor on every natural frequency"),)
 
     def modify_bridge(self, bridge, params, ctx):

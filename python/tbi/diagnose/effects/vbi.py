@@ -109,6 +109,9 @@ class TrackIrregularity(Effect):
 
     Acts only through the vehicles, so it runs the VBI model; if the model has no VBI effect yet
     the catalogue vehicles with their own suspension are used.
+
+    Smallest finding: an amplitude factor ≥ 0.05 — 5 % of the given profile, about the repeatability
+    of a track-recording car's vertical profile; a smaller factor means "smooth rails".
     """
 
     name = "irregularity"
@@ -126,7 +129,7 @@ class TrackIrregularity(Effect):
         return None
 
     def parameters(self, model=None, sensor_ids=()):
-        return (Parameter("amplitude", "-", 0.0, 3.0, null=0.0, initial=0.5,
+        return (Parameter("amplitude", "-", 0.0, 3.0, null=0.0, initial=0.5, min_change=0.05,
                           description="factor on the track profile"),)
 
     def modify_train(self, train, params, ctx):
