@@ -107,3 +107,18 @@ def test_a_mode_cut_off_below_the_band_is_warned(caplog):
     assert any(lines[0] == r.getMessage() for r in caplog.records)
     # The default cut-off (2 × the band top) is coherent: no warning.
     assert not [w for w in compare(camp.model, passages).warnings if "cut-off" in w]
+
+
+def test_repeated_processing_warnings_are_one_line_per_cause(caplog):
+    # A displacement transducer without a quiet stretch in 5 passages (1 s lead-in) used to give
+    # one warning per passage and sensor; now one line names the cause, the sensors and passages.
+    camp = viaduct_campaign([], n_passages=5, displacement=True, pre_trigger_s=(1.0, 1.0))
+    passages, _ = generate(camp)
+    with caplog.at_level(logging.WARNING, logger="tbi.compare"):
+        data = prepare_dataset(camp.model, passages)
+    offset = [r.getMessage() for r in caplog.records if "displacement offset" in r.getMessage()]
+    assert len(offset) == 1, offset
+    assert "sensor D1 in 5 passages (P01, P02, P03, P04, … (5 passages))" in offset[0]
+    assert offset == [w for w in data.warnings if "displacement offset" in w]
+    # Every warning line has its own cause.
+    assert len(caplog.records) == len({r.getMessage() for r in caplog.records})

@@ -63,11 +63,10 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
         raise ValueError("no passages to compare")
     band = processing.resolve_band(model)
     prepared = [prepare(p, band, processing, list(sensors) if sensors else None) for p in passages]
+    notes = summarise_causes([(cause, pp.passage.id, sid) for pp in prepared for cause, sid in pp.notes]
+                             + [(f"not compared: {why}", pp.passage.id, sid)
+                                for pp in prepared for sid, why in pp.excluded.items()])
     for pp in prepared:
-        for cause, sid in pp.notes:
-            log.warning("passage %s, sensor %s: %s", pp.passage.id, sid, cause)
-        for sid, why in pp.excluded.items():
-            log.warning("passage %s, sensor %s not compared: %s", pp.passage.id, sid, why)
         if not pp.sensor_ids:
             raise ValueError(f"passage {pp.passage.id}: no sensor can be compared ({pp.excluded})")
     given = (getattr(model, "noise_levels", None), processing.noise)
@@ -78,13 +77,27 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
         provisional = Dataset(list(passages), prepared, band, processing, floor.sigma, floor.method)
         taus = [fit.tau for fit in evaluate(model, provisional, speed_factors=[1.0] * len(prepared))]
         floor = noise_floor(prepared, given=given, entry_times_s=taus)
-    warnings = _noise_warnings(floor, processing)
+    warnings = notes + _noise_warnings(floor, processing)
     cutoff = cutoff_warning(model, band)
     if cutoff:
         warnings.append(cutoff)
     for w in warnings:
         log.warning("%s", w)
     return Dataset(list(passages), prepared, band, processing, floor.sigma, floor.method, floor.source, warnings)
+
+
+def summarise_causes(items: Sequence[tuple[str, str, str]]) -> list[str]:
+    """One line per cause from (cause, passage id, sensor id) items: the sensors and passages it hit."""
+    by_cause: dict[str, dict[str, list[str]]] = {}
+    for cause, pid, sid in items:
+        by_cause.setdefault(cause, {}).setdefault(sid, []).append(pid)
+    out = []
+    for cause, sensors in by_cause.items():
+        passages = list(dict.fromkeys(p for ps in sensors.values() for p in ps))
+        shown = ", ".join(passages[:4]) + (f", … ({len(passages)} passages)" if len(passages) > 4 else "")
+        out.append(f"{cause} — sensor{'s' if len(sensors) > 1 else ''} {', '.join(sensors)} in "
+                   f"{len(passages)} passage{'s' if len(passages) > 1 else ''} ({shown})")
+    return out
 
 
 def cutoff_warning(model: Model, band: tuple[float, float]) -> str | None:
