@@ -307,12 +307,21 @@ def _catalogue_names() -> list[str]:
 
 
 def _train(f: TomlFile, key: str, value: str):
+    """A [trains] entry: a catalogue name, an axle-list train file (docs/trains.md) or a multibody
+    (VBI) train file (docs/vbi-matrices.md §5, told apart by its ``kind`` key)."""
     if value in tr.catalogue():
         return tr.get(value)
     path = (f.path.parent / value).resolve()
-    if not path.exists():
+    if not path.is_file():
         raise f.error(f"{value!r} is neither a catalogue train ({', '.join(tr.catalogue())}) nor a file", key, "trains")
-    return tr.load_train(path)
+    try:
+        if "kind" in TomlFile(path).data:
+            return tr.load_vbi_train(path)
+        return tr.load_train(path)
+    except InputError:
+        raise
+    except (ValueError, OSError) as e:
+        raise f.error(f"train file {path}: {e}", key, "trains") from None
 
 
 # ---------------------------------------------------------------------------------------- writing

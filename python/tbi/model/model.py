@@ -463,7 +463,9 @@ class Model:
         lead_m = float(getattr(train, "lead_m", 0.0))  # load points ahead of the first axle
         train_length = float(np.max(train.axle_positions_m)) - 2 * lead_m
         t_exit = (x_b - x_a + train_length) / v
-        options: dict[str, Any] = dict(dt=dt, method=self.method, track=track)
+        # Moving loads unless an effect switches to VBI: a multibody train given in the model's
+        # train table runs as its static axle loads until the ``vbi`` effect is added.
+        options: dict[str, Any] = dict(dt=dt, method=self.method, track=track, model="tlm")
         for a in self._stage("modify_simulation"):
             options = a.effect.modify_simulation(options, a.params, ctx)
         tail = max(0.0, t_end_s - t_exit) + 0.1

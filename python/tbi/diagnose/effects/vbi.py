@@ -18,12 +18,13 @@ import dataclasses
 import inspect
 import math
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
 from ...model.effect import Effect, Parameter, Screening
 from ...simulate import simulate
-from ...trains.vbi_train import VbiTrain, vbi_catalogue_train
+from ...trains.vbi_train import SHIPPED, VbiTrain, vbi_catalogue_train
 
 
 def vbi_unavailable_reason() -> str | None:
@@ -41,10 +42,54 @@ def _vbi_options(options: dict) -> dict:
     return {**options, "model": "vbi", "method": "newmark", "dt": 0.5 * float(options["dt"])}
 
 
+@lru_cache(maxsize=32)
+def _catalogue_vbi(name: str) -> VbiTrain:
+    return vbi_catalogue_train(name)
+
+
+def vbi_train_for(model: Any, passage: Any) -> VbiTrain:
+    """The multibody train of ``passage`` under ``model``'s train table.
+
+    In order: a multibody train given for the passage's train name (``Model(trains=...)`` or a
+    train file in the model file's ``[trains]``); the shipped VBI model of the catalogue train the
+    name is mapped to (``"S102" = "RENFE-S102"``); the shipped VBI model of the name itself. An
+    axle-list train given for the name is an error, not silently replaced by a catalogue vehicle.
+    """
+    name = passage.train.name
+    trains = getattr(model, "trains", {}) or {}
+    refs = getattr(model, "train_refs", {}) or {}
+    given = trains.get(name)
+    if isinstance(given, VbiTrain):
+        return given
+    if given is not None:
+        mapped = refs.get(name, getattr(given, "name", ""))
+        if mapped.upper() in SHIPPED and _is_catalogue_axle_train(given, mapped):
+            return _catalogue_vbi(mapped)
+        raise ValueError(f"train {name!r}: the model gives it as axle loads ({refs.get(name, given.name)!r}); "
+                         "VBI needs a multibody train file (docs/vbi-matrices.md §5) or a catalogue name "
+                         f"with a VBI model ({', '.join(SHIPPED)})")
+    try:
+        return _catalogue_vbi(name)
+    except ValueError:
+        raise ValueError(f"no VBI model of train {name!r}: map it to a catalogue train in the model's [trains] "
+                         f"table ({', '.join(SHIPPED)}) or give a multibody train file there") from None
+
+
+def _is_catalogue_axle_train(train: Any, name: str) -> bool:
+    """Whether ``train`` is the catalogue's axle list of ``name`` (not a user-edited copy)."""
+    from ... import trains as catalogue
+
+    try:
+        ref = catalogue.get(name)
+    except (KeyError, ValueError):
+        return False
+    return (np.array_equal(np.asarray(train.axle_positions_m), ref.axle_positions_m)
+            and np.array_equal(np.asarray(train.axle_loads_n), ref.axle_loads_n))
+
+
 @lru_cache(maxsize=64)
-def _scaled_train(name: str, scale: float):
-    """The shipped VBI train of ``name`` with every suspension stiffness × ``scale`` (cached)."""
-    base = vbi_catalogue_train(name)
+def _scaled_train(base: VbiTrain, scale: float) -> VbiTrain:
+    """``base`` with every suspension stiffness × ``scale`` (cached per train object and factor)."""
     if scale == 1.0:
         return base
     m = base.matrices()
@@ -62,7 +107,9 @@ def _scaled_train(name: str, scale: float):
 class VehicleBridgeInteraction(Effect):
     """Multibody trains (suspensions, car bodies, bogies) coupled to the bridge modes (seed 002 Eq. 8).
 
-    The passage's train name must have a shipped VBI model (``tbi.trains.vbi_catalogue_train``).
+    The passage's multibody train is :func:`vbi_train_for`: a multibody train file from the model's
+    ``[trains]`` table, the shipped VBI model of the catalogue train the name is mapped to, or of
+    the name itself.
     Parameter: a factor on every suspension stiffness of the shipped vehicle (primary and
     secondary, K_v, K_vw, K_w of seed 002 Eq. 5) — the suspension is what lets the car bodies
     absorb the deck's motion. Its "no effect" value is not a number: the moving-load model is not a
@@ -83,7 +130,7 @@ class VehicleBridgeInteraction(Effect):
                           description="factor on the suspension stiffnesses of the shipped vehicle"),)
 
     def modify_train(self, train, params, ctx):
-        return _scaled_train(ctx.passage.train.name, float(params["suspension_scale"]))
+        return _scaled_train(vbi_train_for(ctx.model, ctx.passage), float(params["suspension_scale"]))
 
     def modify_simulation(self, options, params, ctx):
         return _vbi_options(options)
@@ -135,7 +182,7 @@ class TrackIrregularity(Effect):
     def modify_train(self, train, params, ctx):
         if getattr(train, "model", "tlm") == "vbi":
             return train
-        return _scaled_train(ctx.passage.train.name, 1.0)
+        return vbi_train_for(ctx.model, ctx.passage)
 
     def modify_simulation(self, options, params, ctx):
         base = ctx.model.track_irregularity
