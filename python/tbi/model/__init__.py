@@ -10,12 +10,13 @@ measurements and :mod:`tbi.diagnose` searches the effects; both build on this pa
 >>> model = read_model("model.toml").with_effect("damping", zeta=0.02)   # doctest: +SKIP
 """
 
+from .damping import DampingRule
 from .effect import HOOKS, AppliedEffect, Effect, EffectContext, Parameter, Screening
 from .file import model_text, read_model, write_model
 from .model import Model, ModelResponse
 from .registry import get_effect, register_effect, unregister_effect
 from .structure import JointSpring, SpringFamily, Structure
 
-__all__ = ["HOOKS", "AppliedEffect", "Effect", "EffectContext", "JointSpring", "Model", "ModelResponse", "Parameter",
+__all__ = ["HOOKS", "AppliedEffect", "DampingRule", "Effect", "EffectContext", "JointSpring", "Model", "ModelResponse", "Parameter",
            "Screening", "SpringFamily", "Structure", "get_effect", "model_text", "read_model", "register_effect",
            "unregister_effect", "write_model"]

@@ -249,6 +249,12 @@ class Effect:
     def modify_static(self, residual_modes, params: Mapping[str, float], ctx: EffectContext):
         return residual_modes
 
+    def context_key(self, model: "Model") -> tuple:
+        """What, besides the parameters, the mode- and static-level hooks depend on in ``model``
+        (part of the cache keys; default nothing). E.g. the load distribution smooths the rail
+        shapes only when the model runs multibody trains."""
+        return ()
+
     def hooks(self) -> tuple[str, ...]:
         """The hooks this effect overrides, in pipeline order."""
         return tuple(h for h in HOOKS if getattr(type(self), h) is not getattr(Effect, h))

@@ -26,7 +26,9 @@ solver settings, the trains by measured name, and the effects added by ``tbi dia
     eccentricity = 0.0
 
     [dynamics]
-    damping = 0.01                   # ζ, scalar or one per mode
+    damping = 0.01                   # ζ, scalar or one per mode; or instead a rule of the frequency:
+                                     # damping_rule = { zeta0 = 0.01, reference_hz = 30.0, exponent = 1.0 }
+                                     # (ζ(f) = ζ₀·max(1, (f/f_ref)^p))
     max_frequency_hz = 60.0          # optional; default 2 × the EN 1990 cut-off
 
     [solver]
@@ -66,6 +68,7 @@ from ..errors import InputError
 from ..fe import BeamModel, PointMass, Span, Support, Track
 from ..track import SPECTRA, Irregularity
 from ..update.model_file import load_model_file
+from .damping import DampingRule
 from .model import Model
 from .structure import JointSpring, Structure
 
@@ -109,11 +112,15 @@ def read_model(path: str | Path) -> Model:
     modes = _modes(f, f.table(doc, "modes")) if has_m else None
 
     dyn = f.table(doc, "dynamics")
-    f.check_keys(dyn, {"damping", "max_frequency_hz"}, table="dynamics")
+    f.check_keys(dyn, {"damping", "damping_rule", "max_frequency_hz"}, table="dynamics")
     damping = dyn.get("damping", DEFAULT_DAMPING)
     values = damping if isinstance(damping, list) else [damping]
     if not values or not all(isinstance(z, (int, float)) and not isinstance(z, bool) and 0 <= z < 1 for z in values):
         raise f.error(f"damping ratio(s) must be numbers in [0, 1), got {damping!r}", "damping", "dynamics")
+    if "damping_rule" in dyn:
+        if "damping" in dyn:
+            raise f.error("give damping or damping_rule, not both", "damping_rule", "dynamics")
+        damping = _damping_rule(f, f.table(dyn, "damping_rule", table="dynamics"))
     fmax = f.get_number(dyn, "max_frequency_hz", table="dynamics", default=None, above=0.0)
 
     sol = f.table(doc, "solver")
@@ -147,6 +154,19 @@ def read_model(path: str | Path) -> Model:
         except (KeyError, ValueError) as e:
             raise f.error(str(e).strip("'\""), "name", "effect", i) from None
     return model
+
+
+def _damping_rule(f: TomlFile, t: dict) -> DampingRule:
+    """[dynamics.damping_rule] zeta0, reference_hz (30), exponent (1): ζ(f) = ζ₀·max(1, (f/f_ref)^p)."""
+    table = "dynamics.damping_rule"
+    f.check_keys(t, {"zeta0", "reference_hz", "exponent"}, table=table)
+    zeta0 = f.get_number(t, "zeta0", table=table, non_negative=True)
+    reference = f.get_number(t, "reference_hz", table=table, default=30.0, above=0.0)
+    exponent = f.get_number(t, "exponent", table=table, default=1.0, non_negative=True)
+    try:
+        return DampingRule(zeta0, reference, exponent)
+    except ValueError as e:
+        raise f.error(str(e), "zeta0", table) from None
 
 
 def _track_irregularity(f: TomlFile, t: dict):
@@ -352,8 +372,13 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
             raise ValueError("model_text: a mode-file model needs modes_file=")
         doc["modes"] = {"file": modes_file}
     z = model.damping
-    doc["dynamics"] = {"damping": [float(v) for v in z] if hasattr(z, "__len__") else float(z),
-                       "max_frequency_hz": float(model.max_frequency_hz)}
+    if isinstance(z, DampingRule):
+        doc["dynamics"] = {"damping_rule": {"zeta0": float(z.zeta0), "reference_hz": float(z.reference_hz),
+                                            "exponent": float(z.exponent)},
+                           "max_frequency_hz": float(model.max_frequency_hz)}
+    else:
+        doc["dynamics"] = {"damping": [float(v) for v in z] if hasattr(z, "__len__") else float(z),
+                           "max_frequency_hz": float(model.max_frequency_hz)}
     doc["solver"] = {"method": model.method}
     if model.dt is not None:
         doc["solver"]["dt"] = float(model.dt)

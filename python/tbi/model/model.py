@@ -27,6 +27,7 @@ from ..fe import BeamModel
 from ..io.modedata import ModeData
 from ..measure.passage import Passage
 from ..simulate import simulate
+from .damping import DampingRule
 from .effect import AppliedEffect, EffectContext
 from .interpolate import UniformCubic
 from .registry import get_effect
@@ -42,6 +43,9 @@ log = logging.getLogger(__name__)
 #: Model time before the first axle reaches the bridge that is simulated [s] (the bridge is at
 #: rest before it: loads off the bridge do nothing).
 LEAD_S = 0.05
+#: Node set of rail nodes beyond the deck's ends (added by effects such as the load distribution
+#: with VBI trains): not part of the bridge's extent, which sets the time origin.
+RAIL_APPROACH_SET = "rail_approach"
 #: Modes are kept up to this multiple of the EN 1990 acceleration cut-off by default: modes above
 #: the comparison band still respond quasi-statically to in-band forcing (docs/diagnosis.md, "Model").
 DEFAULT_MODE_FACTOR = 2.0
@@ -156,7 +160,8 @@ class Model:
     ----------
     structure : a :class:`tbi.fe.BeamModel` or :class:`Structure` (FE model), or
     modes : a :class:`ModeData` (e.g. read from a mode file) — give exactly one.
-    damping : modal damping ratio ζ [-], scalar or one per mode (default 0.01).
+    damping : modal damping ratio ζ [-], scalar, one per mode, or a :class:`DampingRule` of the
+        frequency (e.g. ``DampingRule(0.01, reference_hz=30)``: ζ₀·max(1, f/30 Hz)); default 0.01.
     max_frequency_hz : keep modes up to this [Hz]; default 2 × the EN 1990 cut-off
         max(30 Hz, 1.5 f₁, f₃) of the base model.
     trains : measured train name -> train object (``tbi.trains.AxleTrain``); names not in it
@@ -177,7 +182,8 @@ class Model:
     """
 
     def __init__(self, structure: BeamModel | Structure | None = None, modes: ModeData | None = None, *,
-                 damping: float | Sequence[float] = DEFAULT_DAMPING, max_frequency_hz: float | None = None,
+                 damping: float | Sequence[float] | DampingRule = DEFAULT_DAMPING,
+                 max_frequency_hz: float | None = None,
                  trains: Mapping[str, Any] | None = None, dt: float | None = None, method: str = "exact",
                  name: str = "", effects: Sequence[AppliedEffect] = (), ritz_springs: bool = True,
                  static_correction: bool = True, track_irregularity: Irregularity | None = None,
@@ -190,7 +196,7 @@ class Model:
             raise TypeError(f"structure must be a tbi.fe.BeamModel or Structure, got {type(structure).__name__}")
         if modes is not None:
             modes.validate()
-        z = np.atleast_1d(np.asarray(damping, float))
+        z = np.atleast_1d(np.asarray(damping.zeta0 if isinstance(damping, DampingRule) else damping, float))
         if not np.all(np.isfinite(z)) or np.any(z < 0) or np.any(z >= 1):
             raise ValueError(f"damping ratios must be in [0, 1), got {damping!r}")
         if dt is not None and not (np.isfinite(dt) and dt > 0):
@@ -201,7 +207,8 @@ class Model:
             raise ValueError(f"max_frequency_hz must be finite and positive, got {max_frequency_hz!r}")
         self.structure = structure
         self.base_modes = modes
-        self.damping = float(z[0]) if z.size == 1 else z
+        self.damping: float | np.ndarray | DampingRule = (
+            damping if isinstance(damping, DampingRule) else float(z[0]) if z.size == 1 else z)
         self.trains = dict(trains or {})
         self.train_refs: dict[str, str] = {}  # name -> catalogue name or file, as in a model file
         self.dt = dt
@@ -271,6 +278,13 @@ class Model:
             changes.setdefault("_cache", _Cache())
         return self._derive(**changes)
 
+    @property
+    def mean_damping(self) -> float:
+        """A representative ζ [-]: the scalar, the mean of a per-mode list, or a rule's ζ₀."""
+        if isinstance(self.damping, DampingRule):
+            return float(self.damping.zeta0)
+        return float(np.mean(self.damping))
+
     def effect_params(self, name: str) -> dict[str, float] | None:
         for a in self.effects:
             if a.name == name:
@@ -305,7 +319,10 @@ class Model:
         kind = (f"beam FE model, {len(self.structure.beam.spans)} span(s), "
                 f"{self.structure.beam.total_length:g} m") if self.structure is not None \
             else f"mode data ({self.base_modes.source or 'in memory'})"
-        z = self.damping if np.ndim(self.damping) == 0 else f"{np.min(self.damping):.4g}..{np.max(self.damping):.4g}"
+        if isinstance(self.damping, DampingRule):
+            z: Any = self.damping.describe()
+        else:
+            z = self.damping if np.ndim(self.damping) == 0 else f"{np.min(self.damping):.4g}..{np.max(self.damping):.4g}"
         lines = [f"model {self.name!r}: {kind}; damping {z}; modes up to {self.max_frequency_hz:.3g} Hz; "
                  f"method {self.method}"]
         for a in self.effects:
@@ -364,7 +381,7 @@ class Model:
             key = ("file", id(self.base_modes))
         mode_effects = self._stage("modify_modes")
         if mode_effects:
-            mkey = key + tuple(a.key() for a in mode_effects)
+            mkey = key + tuple((a.key(), a.effect.context_key(self)) for a in mode_effects)
 
             def make():
                 m = modes
@@ -388,7 +405,7 @@ class Model:
 
         def make():
             m, total = mirrored(modes) if reverse else (modes, None)
-            b = Bridge(m, damping=_damping_for(damping, m.n_modes))
+            b = Bridge(m, damping=_damping_for(damping, m.n_modes, m.frequencies_hz))
             if self.structure is None:
                 b = b.with_modes(max_frequency_hz=self.max_frequency_hz)
             return b, total
@@ -457,12 +474,19 @@ class Model:
         for a in self._stage("modify_train"):
             train = a.effect.modify_train(train, a.params, ctx)
         track = self.track_for(bridge, passage)
-        x_a, x_b = bridge.rail_extent(track.left)
+        x_a, x_b = _deck_extent(bridge, track)
         v = passage.train.speed_m_s * float(speed_factor)
         dt = self.dt or min(DEFAULT_DT, 0.5 / passage.fs_hz)
         lead_m = float(getattr(train, "lead_m", 0.0))  # load points ahead of the first axle
         train_length = float(np.max(train.axle_positions_m)) - 2 * lead_m
         t_exit = (x_b - x_a + train_length) / v
+        # Simulated time before the first axle reaches the deck: LEAD_S, or longer (a whole number
+        # of steps) when load points run ahead of it (lead_m) or the rails start before the deck
+        # and would otherwise already carry a load at the first step.
+        rail_start = bridge.rail_extent(track.left)[0]
+        needed = (lead_m + x_a - rail_start) / v
+        lead_s = LEAD_S if needed < LEAD_S else float(np.ceil((needed + LEAD_S) / dt)) * dt
+        x_start = x_a - v * lead_s + lead_m
         # Moving loads unless an effect switches to VBI: a multibody train given in the model's
         # train table runs as its static axle loads until the ``vbi`` effect is added.
         options: dict[str, Any] = dict(dt=dt, method=self.method, track=track, model="tlm")
@@ -479,7 +503,7 @@ class Model:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             r = simulate(bridge, train, speed_m_s=v, outputs=[0.5 * (x_a + x_b)], tail_s=tail,
-                         x_start=x_a - v * LEAD_S + lead_m, record_modal=True, **options)
+                         x_start=x_start, record_modal=True, **options)
         series = {"displacement": r.q, "velocity": r.qd, "acceleration": r.qdd}
         signals = np.full((r.t.size, len(passage.sensors)), np.nan)
         unsimulated = {}
@@ -494,9 +518,9 @@ class Model:
             vehicle = getattr(r, "vehicle", None)
             if vehicle is not None:  # VBI: the actual wheel–rail forces load the omitted modes
                 u = residual_displacement_forces(table, train.axle_positions_m, vehicle.wheel_forces,
-                                                 x_a - v * LEAD_S + lead_m, v, r.t)
+                                                 x_start, v, r.t)
             else:
-                u = residual_displacement(table, train, track, x_a - v * LEAD_S + lead_m, v, r.t)
+                u = residual_displacement(table, train, track, x_start, v, r.t)
             order = {"displacement": 0, "velocity": 1, "acceleration": 2}
             simulated = [k for k, s in enumerate(passage.sensors) if s.id not in unsimulated]
             corr = np.column_stack([differentiate(u[:, j], dt, order[passage.sensors[k].quantity])
@@ -506,7 +530,7 @@ class Model:
             # from aliasing when the model is sampled at the measured instants (flat in the band).
             signals[:, simulated] += _antialias(corr, dt, passage.fs_hz)
         return ModelResponse(
-            t=r.t - LEAD_S, signals=signals, sensor_ids=passage.sensor_ids, unsimulated=unsimulated, speed_m_s=v,
+            t=r.t - lead_s, signals=signals, sensor_ids=passage.sensor_ids, unsimulated=unsimulated, speed_m_s=v,
             bridge_length_m=x_b - x_a, train_length_m=train_length, frequencies_hz=bridge.frequencies_hz.copy(),
             damping=bridge.damping.copy(),
             mode_labels=self._cache.get("bridges", ("labels", bkey, tuple(bridge.mode_index.tolist())),
@@ -533,7 +557,8 @@ class Model:
             return residual_flexibility(structure, modes, rows, list(points))
 
         base_key = ("static", structure, self.max_frequency_hz, points)
-        key = base_key + (tuple(a.key() for a in static_effects), mirror, passage.train.track, track)
+        key = base_key + (tuple((a.key(), a.effect.context_key(self)) for a in static_effects), mirror,
+                          passage.train.track, track)
 
         def make():
             res = self._cache.get("static", base_key, base)
@@ -546,6 +571,20 @@ class Model:
         return self._cache.get("bridges", key, make)
 
 
+def _deck_extent(bridge: Bridge, track: Track) -> tuple[float, float]:
+    """(start, end) [m] of the deck along the track's left rail: the rail without the approach
+    nodes of :data:`RAIL_APPROACH_SET`."""
+    modes = bridge.modes
+    rail = modes.sets.get(track.left)
+    approach = modes.sets.get(RAIL_APPROACH_SET)
+    if rail is None or approach is None:
+        return bridge.rail_extent(track.left)
+    pos = {int(n): i for i, n in enumerate(modes.node_ids)}
+    skip = {int(n) for n in approach.node_ids}
+    x = modes.coords[[pos[int(n)] for n in rail.node_ids if int(n) not in skip], 0]
+    return float(x.min()), float(x.max())
+
+
 def _antialias(x: np.ndarray, dt: float, fs_hz: float) -> np.ndarray:
     fc = min(0.4 * fs_hz, 0.4 / dt)
     sos = sg.butter(8, fc, btype="low", fs=1.0 / dt, output="sos")
@@ -553,11 +592,17 @@ def _antialias(x: np.ndarray, dt: float, fs_hz: float) -> np.ndarray:
 
 
 def _hashable(v):
+    if isinstance(v, DampingRule):
+        return v
     return tuple(np.atleast_1d(v).tolist()) if np.ndim(v) else float(v)
 
 
-def _damping_for(damping, n_modes: int):
-    """Scalar damping for every mode; a per-mode list padded with its last value."""
+def _damping_for(damping, n_modes: int, frequencies_hz: np.ndarray | None = None):
+    """Scalar damping for every mode; a per-mode list padded with its last value; a rule
+    evaluated at the modes' frequencies."""
+    if isinstance(damping, DampingRule):
+        assert frequencies_hz is not None
+        return damping.ratios(np.asarray(frequencies_hz, float)[:n_modes])
     z = np.atleast_1d(np.asarray(damping, float))
     if z.size == 1:
         return float(z[0])

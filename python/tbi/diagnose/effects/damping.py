@@ -29,7 +29,7 @@ class ModalDamping(Effect):
                  "residual grows in the free decay and near resonance speeds, amplitude not phase")
 
     def parameters(self, model=None, sensor_ids=()):
-        z0 = 0.01 if model is None else float(np.mean(model.damping))
+        z0 = 0.01 if model is None else model.mean_damping
         return (Parameter("zeta", "-", 0.001, 0.10, null=z0, initial=z0, min_change=MIN_DAMPING_CHANGE,
                           description="modal damping ratio of every mode"),)
 
