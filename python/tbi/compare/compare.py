@@ -63,6 +63,7 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
         raise ValueError("no passages to compare")
     band = processing.resolve_band(model)
     prepared = [prepare(p, band, processing, list(sensors) if sensors else None) for p in passages]
+    prepared = _without_unsimulated_vehicle_channels(model, prepared, band, processing)
     notes = summarise_causes([(cause, pp.passage.id, sid) for pp in prepared for cause, sid in pp.notes]
                              + [(f"not compared: {why}", pp.passage.id, sid)
                                 for pp in prepared for sid, why in pp.excluded.items()])
@@ -84,6 +85,29 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
     for w in warnings:
         log.warning("%s", w)
     return Dataset(list(passages), prepared, band, processing, floor.sigma, floor.method, floor.source, warnings)
+
+
+def _without_unsimulated_vehicle_channels(model: Model, prepared: list[PreparedPassage], band: tuple[float, float],
+                                          processing: Processing) -> list[PreparedPassage]:
+    """Vehicle channels the model cannot simulate (it runs moving loads, not multibody trains)
+    leave the comparison with the model's reason: one simulation tells."""
+    probe = next((pp for pp in prepared if any(pp.passage.sensors[j].on_vehicle for j in pp.columns)), None)
+    if probe is None:
+        return prepared
+    reasons = {sid: why for sid, why in model.simulate(probe.passage).unsimulated.items()
+               if probe.passage.sensors[probe.passage.sensor_ids.index(sid)].on_vehicle}
+    if not reasons:
+        return prepared
+    out = []
+    for pp in prepared:
+        drop = [sid for sid in pp.sensor_ids if sid in reasons]
+        if drop:
+            keep = [sid for sid in pp.sensor_ids if sid not in reasons]
+            excluded = dict(pp.excluded)
+            pp = prepare(pp.passage, band, processing, keep)
+            pp.excluded = {**excluded, **{sid: reasons[sid] for sid in drop}}
+        out.append(pp)
+    return out
 
 
 def summarise_causes(items: Sequence[tuple[str, str, str]]) -> list[str]:

@@ -195,7 +195,8 @@ def gather(cmp) -> Evidence:
     sensors = {s.id: s for fit in fits for s in fit.passage.sensors}
     ids = list(dict.fromkeys(s for fit in fits for s in fit.prepared.sensor_ids))
     pairs = [(a, b) for i, a in enumerate(ids) for b in ids[i + 1:]
-             if abs(sensors[a].x_m - sensors[b].x_m) < 0.5 and sensors[a].y_m * sensors[b].y_m < 0
+             if not (sensors[a].on_vehicle or sensors[b].on_vehicle)
+             and abs(sensors[a].x_m - sensors[b].x_m) < 0.5 and sensors[a].y_m * sensors[b].y_m < 0
              and min(abs(sensors[a].y_m), abs(sensors[b].y_m)) > 1.0]
     if pairs:
         diff = summ = 0.0

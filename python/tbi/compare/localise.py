@@ -132,17 +132,18 @@ def localise(cmp, evidence: Callable[[Any], Evidence] = gather) -> Localisation:
     for sid, e in per_sensor.items():
         s = sensors[sid]
         loc.sensors.append({"sensor": sid, "x_m": s.x_m, "y_m": s.y_m, "error_to_noise": e,
-                            "group": "deck edge" if abs(s.y_m) >= EDGE_OFFSET_M else "centre line"})
+                            "group": _group(s)})
     groups: dict = {}
     for m in cmp.metrics:
-        g = "deck edge" if abs(sensors[m.sensor].y_m) >= EDGE_OFFSET_M else "centre line"
+        g = _group(sensors[m.sensor])
         d = groups.setdefault(g, [0.0, 0])
         d[0] += m.error_to_noise**2 * m.n
         d[1] += m.n
     loc.sensor_groups = {g: float(np.sqrt(a / n)) for g, (a, n) in groups.items() if n}
     ws = max(loc.sensors, key=lambda d: d["error_to_noise"])
-    phrase = f"sensors: worst {ws['sensor']} ({ws['group']}, x = {ws['x_m']:g} m) at {ws['error_to_noise']:.3g}× noise"
-    if len(loc.sensor_groups) == 2:
+    at = "on the train" if ws["group"] == "vehicle" else f"x = {ws['x_m']:g} m"
+    phrase = f"sensors: worst {ws['sensor']} ({ws['group']}, {at}) at {ws['error_to_noise']:.3g}× noise"
+    if {"deck edge", "centre line"} <= set(loc.sensor_groups):
         phrase += (f"; deck edges {loc.sensor_groups['deck edge']:.3g}× vs centre line "
                    f"{loc.sensor_groups['centre line']:.3g}×")
     if ev.edge_antisymmetry is not None and ev.edge_antisymmetry > 0.7:
@@ -178,6 +179,13 @@ def localise(cmp, evidence: Callable[[Any], Evidence] = gather) -> Localisation:
         loc.words.append(f"  worst passage {worst['passage']} ({worst['train']}, {worst['speed_kmh']:.0f} km/h) "
                          f"{worst['error_to_noise']:.3g}× noise; trend {slope:+.2g}× per 100 km/h")
     return loc
+
+
+def _group(sensor) -> str:
+    """"vehicle" for a sensor on the train, else "deck edge" or "centre line" by its offset."""
+    if getattr(sensor, "on_vehicle", False):
+        return "vehicle"
+    return "deck edge" if abs(sensor.y_m) >= EDGE_OFFSET_M else "centre line"
 
 
 def where_it_fails(loc: Localisation) -> str:

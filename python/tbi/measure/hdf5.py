@@ -8,7 +8,8 @@ Layout (format ``tbi.passages/1``, docs/measurements.md)::
     /passages/<id>/data      (n_samples, n_sensors) float, in the sensors' units and mounting signs;
                              NaN = missing; attr sensors = ids in column order
     /passages/<id>/sensors/<sensor id>
-                             attrs: quantity, unit, direction, position_m (x, y), node, description
+                             attrs: quantity, unit, direction, position_m (x, y), node, description,
+                             and for a vehicle channel vehicle, body (position_m on the body)
 
 Errors name the file and the HDF5 path of the offending attribute or dataset.
 """
@@ -198,9 +199,14 @@ def _read_one(path: Path, g, name: str) -> Passage:
             raise InputError(f"position_m must be 2 or 3 finite numbers, got {pos.tolist()}", file=str(path),
                              field=f"{sg.name}.position_m")
         node = _attr(path, sg, "node", object, default=-1)
-        sensors.append(Sensor(id=sid, quantity=quantity, direction=direction, x_m=float(pos[0]), y_m=float(pos[1]),
-                              unit=unit, node=None if int(node) < 0 else int(node),
-                              description=_attr(path, sg, "description", str, default="")))
+        vehicle = _attr(path, sg, "vehicle", str, default="")
+        try:
+            sensors.append(Sensor(id=sid, quantity=quantity, direction=direction, x_m=float(pos[0]),
+                                  y_m=float(pos[1]), unit=unit, node=None if int(node) < 0 else int(node),
+                                  description=_attr(path, sg, "description", str, default=""),
+                                  vehicle=vehicle or None, body=_attr(path, sg, "body", str, default="body")))
+        except ValueError as e:
+            raise InputError(str(e), file=str(path), field=sg.name) from None
         factors.append(factor)
     try:
         return Passage(id=name, fs_hz=fs, data=raw * np.asarray(factors)[None, :], sensors=tuple(sensors),
@@ -244,4 +250,6 @@ def write_hdf5(path: str | Path, passages: Iterable[Passage], *, overwrite: bool
                 a["position_m"] = [s.x_m, s.y_m]
                 a["node"] = -1 if s.node is None else int(s.node)
                 a["description"] = s.description
+                if s.vehicle is not None:
+                    a["vehicle"], a["body"] = s.vehicle, s.body
     return path

@@ -52,6 +52,14 @@ class Sensor:
         holds the data converted to SI.
     node : node id of the sensor in the user's mode file, if known (optional).
     description : free text (sensor type, sensitivity, DAQ filter).
+    vehicle : for a sensor on the train (a *vehicle channel*): the car it rides on, by its label
+        in the train's multibody model (``"P1"`` the leading power car, ``"A3"`` the third
+        passenger car; ``tbi.trains.VbiTrain.body_labels``); None for a sensor on the bridge.
+    body : for a vehicle channel, the body of that car: ``"body"`` (the car body, default) or a
+        bogie label of the model (``"bogie1"``, ``"bogie_front"``, ...). For a vehicle channel,
+        ``x_m`` and ``y_m`` are the position on that body from its reference point (the car
+        body's midpoint between its bogies, a bogie's centre): x forward in the running
+        direction, y to the left of it.
     """
 
     id: str
@@ -62,8 +70,14 @@ class Sensor:
     unit: str = ""
     node: int | None = None
     description: str = ""
+    vehicle: str | None = None
+    body: str = "body"
 
     def __post_init__(self) -> None:
+        if self.vehicle is not None and (not isinstance(self.vehicle, str) or not self.vehicle.strip()):
+            raise ValueError(f"sensor {self.id}: vehicle must be a car label such as 'P1' or 'A3', got {self.vehicle!r}")
+        if not isinstance(self.body, str) or not self.body.strip() or "." in self.body or ":" in self.body:
+            raise ValueError(f"sensor {self.id}: body must be 'body' or a bogie label such as 'bogie1', got {self.body!r}")
         reason = unsafe_name_reason(self.id)
         if reason is not None:
             raise ValueError(f"sensor id {reason}")
@@ -86,6 +100,16 @@ class Sensor:
     @property
     def is_vertical(self) -> bool:
         return self.axis == "Z"
+
+    @property
+    def on_vehicle(self) -> bool:
+        """Whether the sensor rides on the train (a vehicle channel) rather than on the bridge."""
+        return self.vehicle is not None
+
+    @property
+    def body_label(self) -> str | None:
+        """The multibody label of the body it rides on (``"A3.body"``, ``"P1.bogie1"``), or None."""
+        return None if self.vehicle is None else f"{self.vehicle}.{self.body}"
 
 
 @dataclass(frozen=True)

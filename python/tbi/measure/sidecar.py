@@ -29,6 +29,14 @@ Layout (format ``tbi.passage/1``, documented in docs/measurements.md)::
     node = 1001                               # optional: node id in the mode file
     description = "MEMS, 2 V/g"               # optional
 
+    [[sensor]]                                # a vehicle channel: rides on the train
+    id = "CB3"
+    quantity = "acceleration"
+    unit = "m/s^2"
+    vehicle = "A3"                            # the car, by its label in the multibody train
+    body = "body"                             # "body" (default) or a bogie label ("bogie_front")
+    position_m = [2.0, 0.8]                   # on that body: forward, left of its reference point
+
 Every problem raises :class:`tbi.errors.InputError` naming the file, line and field.
 """
 
@@ -55,7 +63,8 @@ UFF_SUFFIXES = (".uff", ".unv")
 
 _TOP_KEYS = {"format", "id", "bridge", "data", "fs_hz", "t0_utc", "time_column", "train", "extra", "sensor"}
 _TRAIN_KEYS = {"name", "speed_kmh", "direction", "entry_time_s", "track", "speed_source"}
-_SENSOR_KEYS = {"id", "quantity", "unit", "direction", "position_m", "column", "node", "description"}
+_SENSOR_KEYS = {"id", "quantity", "unit", "direction", "position_m", "column", "node", "description", "vehicle",
+                "body"}
 
 
 def read_passage(path: str | Path) -> Passage:
@@ -153,8 +162,18 @@ def _sensor(f: TomlFile, s: dict, i: int) -> tuple[Sensor, str, float]:
     pos = f.get_numbers(s, "position_m", table="sensor", index=i, length=(2, 3))
     node = f.get_integer(s, "node", table="sensor", index=i, default=None)
     column = f.get_string(s, "column", table="sensor", index=i, default=sid)
-    sensor = Sensor(id=sid, quantity=quantity, direction=direction, x_m=pos[0], y_m=pos[1], unit=unit, node=node,
-                    description=f.get_string(s, "description", table="sensor", index=i, default=""))
+    vehicle = f.get_string(s, "vehicle", table="sensor", index=i, default=None)
+    body = f.get_string(s, "body", table="sensor", index=i, default="body")
+    if vehicle is None and "body" in s:
+        raise f.error("a body needs the vehicle it belongs to (vehicle = \"A3\")", "body", "sensor", i)
+    if vehicle is not None and node is not None:
+        raise f.error("a vehicle channel has no node of the bridge's mode file", "node", "sensor", i)
+    try:
+        sensor = Sensor(id=sid, quantity=quantity, direction=direction, x_m=pos[0], y_m=pos[1], unit=unit, node=node,
+                        description=f.get_string(s, "description", table="sensor", index=i, default=""),
+                        vehicle=vehicle, body=body)
+    except ValueError as e:
+        raise f.error(str(e), "vehicle" if vehicle is not None else "id", "sensor", i) from None
     return sensor, column, factor * direction_sign(direction)[1]
 
 
@@ -228,6 +247,9 @@ def sidecar_text(passage: Passage, data_name: str, units: list[str] | None = Non
                         "position_m": [float(s.x_m), float(s.y_m)]}
         if s.node is not None:
             sensor["node"] = int(s.node)
+        if s.vehicle is not None:
+            sensor["vehicle"] = s.vehicle
+            sensor["body"] = s.body
         if s.description:
             sensor["description"] = s.description
         sensors.append(sensor)

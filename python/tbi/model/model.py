@@ -31,7 +31,7 @@ from .damping import DampingRule
 from .effect import AppliedEffect, EffectContext
 from .interpolate import UniformCubic
 from .registry import get_effect
-from .sensors import mirrored, mode_descriptions, sensor_shapes, unsimulated_reason
+from .sensors import mirrored, mode_descriptions, sensor_shapes, unsimulated_reason, vehicle_channel
 from .static import RailTable, differentiate, residual_displacement, residual_displacement_forces, residual_flexibility
 from .structure import SpringFamily, Structure
 
@@ -498,8 +498,10 @@ class Model:
         shapes = self._cache.get("bridges", ("shapes", bkey, tuple(bridge.mode_index.tolist()),
                                              tuple(passage.sensors), tuple(positions)),
                                  lambda: sensor_shapes(modes, passage.sensors, bridge.mode_index, positions=positions))
+        on_vehicle = [k for k, s in enumerate(passage.sensors) if s.on_vehicle and unsimulated_reason(s) is None]
         if options.get("model") == "vbi":
-            options.setdefault("record_vehicle", False)  # the wheel forces are always kept
+            # The wheel forces are always kept; the DOF histories only for vehicle channels.
+            options.setdefault("record_vehicle", bool(on_vehicle))
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             r = simulate(bridge, train, speed_m_s=v, outputs=[0.5 * (x_a + x_b)], tail_s=tail,
@@ -507,22 +509,24 @@ class Model:
         series = {"displacement": r.q, "velocity": r.qd, "acceleration": r.qdd}
         signals = np.full((r.t.size, len(passage.sensors)), np.nan)
         unsimulated = {}
+        vehicle = getattr(r, "vehicle", None)
         for k, s in enumerate(passage.sensors):
             why = unsimulated_reason(s)
+            if why is None and s.on_vehicle and vehicle is None:
+                why = "vehicle channel: the model runs moving loads, not multibody trains (add the vbi effect)"
             if why:
                 unsimulated[s.id] = why
                 continue
-            signals[:, k] = series[s.quantity] @ shapes[k]
+            signals[:, k] = vehicle_channel(vehicle, s) if s.on_vehicle else series[s.quantity] @ shapes[k]
         table = self._residual_table(passage, mirror_sum is not None, track)
         if table is not None:
-            vehicle = getattr(r, "vehicle", None)
             if vehicle is not None:  # VBI: the actual wheel–rail forces load the omitted modes
                 u = residual_displacement_forces(table, train.axle_positions_m, vehicle.wheel_forces,
                                                  x_start, v, r.t)
             else:
                 u = residual_displacement(table, train, track, x_start, v, r.t)
             order = {"displacement": 0, "velocity": 1, "acceleration": 2}
-            simulated = [k for k, s in enumerate(passage.sensors) if s.id not in unsimulated]
+            simulated = [k for k, s in enumerate(passage.sensors) if s.id not in unsimulated and not s.on_vehicle]
             corr = np.column_stack([differentiate(u[:, j], dt, order[passage.sensors[k].quantity])
                                     for j, k in enumerate(simulated)])
             # The quasi-static response of a kinked influence line has pulses one step wide; like the
@@ -543,7 +547,7 @@ class Model:
         sensors, or None (mode-file model, no simulated sensor, correction off)."""
         if not (self.static_correction and self.structure is not None):
             return None
-        sensors = [s for s in passage.sensors if unsimulated_reason(s) is None]
+        sensors = [s for s in passage.sensors if unsimulated_reason(s) is None and not s.on_vehicle]
         if not sensors:
             return None
         structure = self.structure_for(passage)

@@ -11,6 +11,12 @@ a_s(t) = ψ_s · q̈(t). It is found, in this order:
 
 Only vertical (±Z) acceleration, velocity and displacement channels can be simulated; the
 rest get a reason and are left out of the comparison (never silently).
+
+A *vehicle channel* (``Sensor.vehicle`` set: a sensor on the train) is not a row of the bridge
+modes but a point of a rigid body of the multibody train: :func:`vehicle_channel` turns the VBI
+run's body motion into its vertical acceleration, a = z̈_ref + y·θ̈x − x·θ̈y (roll lifts +y,
+pitch lowers the nose: docs/vbi-matrices.md, "Conventions"). Only vertical accelerations, and only
+with a VBI run.
 """
 
 from __future__ import annotations
@@ -35,7 +41,12 @@ SIMULATED_QUANTITIES = ("displacement", "velocity", "acceleration")
 
 
 def unsimulated_reason(sensor: Sensor) -> str | None:
-    """Why ``sensor`` cannot be simulated, or None if it can."""
+    """Why ``sensor`` cannot be simulated, or None if it can (a vehicle channel: by a VBI run)."""
+    if sensor.on_vehicle:
+        if sensor.quantity != "acceleration" or not sensor.is_vertical:
+            return (f"vehicle channel {sensor.quantity} {sensor.direction}: only vertical accelerations of the "
+                    "train's bodies are simulated")
+        return None
     if sensor.quantity not in SIMULATED_QUANTITIES:
         return (f"{sensor.quantity} is not simulated: the modal model carries displacements and rotations, "
                 "not curvatures")
@@ -60,7 +71,7 @@ def sensor_shapes(modes: ModeData, sensors: Sequence[Sensor], mode_index: np.nda
     node_pos = {int(n): i for i, n in enumerate(modes.node_ids)} if any(s.node is not None for s in sensors) else {}
     axis = _deck_axis(modes)
     for k, s in enumerate(sensors):
-        if unsimulated_reason(s):
+        if unsimulated_reason(s) or s.on_vehicle:
             continue
         x, y = positions[k] if positions is not None else (s.x_m, s.y_m)
         if s.node is not None:
@@ -80,6 +91,42 @@ def sensor_shapes(modes: ModeData, sensors: Sequence[Sensor], mode_index: np.nda
             log.info("sensor %s: using node %d, %.3f m away", s.id, int(modes.node_ids[j]), d[j])
             out[k] = modes.shapes["uz"][idx, j]
     return out
+
+
+def vehicle_channel(vehicle, sensor: Sensor) -> np.ndarray:
+    """(nt,) vertical acceleration [m/s²] of the point of ``sensor`` on its body, from a VBI run's
+    :class:`tbi.vehicle_response.VehicleResponse` (with the DOF histories: ``record_vehicle=True``).
+
+    The car body's reference acceleration is the run's ``car_body_acceleration`` (hinged bodies
+    follow their neighbours, seed 002 Eq. 14); a bogie's is its bounce DOF. Roll and pitch add
+    y·θ̈x − x·θ̈y; a body without a roll or pitch DOF (e.g. a single-axle frame has no pitch) does
+    not rotate about that axis.
+    """
+    label = sensor.body_label
+    labels = list(vehicle.dof_labels)
+    acc = vehicle.acceleration
+    if acc is None:
+        raise ValueError("vehicle channel: the VBI run kept no vehicle DOF histories (record_vehicle=False)")
+
+    def dof(name: str) -> np.ndarray | None:
+        key = f"{label}:{name}"
+        return acc[:, labels.index(key)] if key in labels else None
+
+    if sensor.body == "body" and label in vehicle.car_body_labels:
+        a = np.array(vehicle.car_body_acceleration[:, list(vehicle.car_body_labels).index(label)], dtype=float)
+    else:
+        bounce = dof("z")
+        if bounce is None:
+            bodies = sorted({lab.split(":")[0] for lab in labels} | set(vehicle.car_body_labels))
+            raise InputError(f"sensor {sensor.id}: the train has no body {label!r} (bodies: {', '.join(bodies)})",
+                             field=f"sensor {sensor.id}.vehicle")
+        a = np.array(bounce, dtype=float)
+    roll, pitch = dof("roll"), dof("pitch")
+    if roll is not None:
+        a += sensor.y_m * roll
+    if pitch is not None:
+        a -= sensor.x_m * pitch
+    return a
 
 
 def _deck_axis(modes: ModeData):

@@ -17,14 +17,16 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+import re
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ...model.effect import Effect, Parameter, Screening
 from ...simulate import simulate
-from ...trains.vbi_train import SHIPPED, VbiTrain, vbi_catalogue_train
+from ...trains.vbi_train import SHIPPED, VbiTrain, shipped_vbi_file, vbi_catalogue_train
 
 
 def vbi_unavailable_reason() -> str | None:
@@ -87,11 +89,40 @@ def _is_catalogue_axle_train(train: Any, name: str) -> bool:
             and np.array_equal(np.asarray(train.axle_loads_n), ref.axle_loads_n))
 
 
+#: The shipped VBI data file of each shipped train's VBI name prefix.
+_SHIPPED_FILES = (("HSLM-A", "hslm_a.toml"), ("RENFE-S100", "renfe_s100.toml"), ("RENFE-S102", "renfe_s102.toml"),
+                  ("Metro-Type-A", "metro_type_a.toml"))
+#: A suspension stiffness in a VBI data file (``primary_stiffness_n_per_m = ...`` or ``stiffness_n_per_m``
+#: in an inline table): every spring of K_v, K_vw, K_w of seed 002 Eq. 5.
+_STIFFNESS = re.compile(r"(stiffness_n_per_m\s*=\s*)([0-9.eE+-]+)")
+
+
+def _data_file_text(train: VbiTrain) -> tuple[str, str] | None:
+    """(text, file) of the VBI data file ``train`` was read from, or None (built from matrices)."""
+    path = Path(train.source)
+    if train.source and path.is_file():
+        return path.read_text(encoding="utf-8"), str(path)
+    if train.source.startswith("tbi VBI catalogue"):
+        for prefix, filename in _SHIPPED_FILES:
+            if train.name.startswith(prefix):
+                return shipped_vbi_file(filename), filename
+    return None
+
+
 @lru_cache(maxsize=64)
 def _scaled_train(base: VbiTrain, scale: float) -> VbiTrain:
-    """``base`` with every suspension stiffness × ``scale`` (cached per train object and factor)."""
+    """``base`` with every suspension stiffness × ``scale`` (cached per train object and factor).
+
+    From its data file when known (every stiffness scaled in the text: the hinged car bodies keep
+    their reference-point outputs), else from its matrices (K_v, K_vw, K_w scaled).
+    """
     if scale == 1.0:
         return base
+    source = _data_file_text(base)
+    if source is not None:
+        text, file = source
+        scaled = _STIFFNESS.sub(lambda m: f"{m.group(1)}{scale * float(m.group(2))!r}", text)
+        return VbiTrain.from_toml(scaled, file=f"{file} (suspension x {scale:.4g})", name=base.name)
     m = base.matrices()
     labels = list(base.dof_labels)
     body_names = set(base.car_body_labels)

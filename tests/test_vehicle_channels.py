@@ -1,0 +1,65 @@
+"""Vehicle channels: sensors on the train (car body, bogie) in the passage formats and in compare.
+
+The measured passages come from tbi.synth's richer truth — VBI trains (suspension 0.6 × the
+catalogue's) on an FE mesh twice as fine with modes to 1.5 × the cut-off and a quarter of the
+time step, a MEMS + anti-alias chain, white noise, entry-time errors — written as sidecars + CSV
+and read back; the model under test runs its own VBI simulation.
+"""
+
+import dataclasses
+import logging
+
+import numpy as np
+import pytest
+
+from tbi.compare import compare
+from tbi.measure import Sensor, load_passages
+from tbi.synth import REFERENCE_EFFECTS, viaduct_campaign, write_campaign
+from tbi.synth.reference import viaduct_sensors
+
+CAR_BODY = Sensor("CB3", "acceleration", "+Z", 2.0, 0.8, "m/s^2", vehicle="A3", body="body",
+                  description="MEMS on the floor of car A3, 2 m ahead of its centre, 0.8 m left")
+
+
+@pytest.fixture(scope="module")
+def vbi_campaign(tmp_path_factory):
+    camp = viaduct_campaign([("vbi", REFERENCE_EFFECTS["vbi"])], n_passages=2, seed=4)
+    camp = dataclasses.replace(camp, sensors=viaduct_sensors() + (CAR_BODY,))
+    paths = write_campaign(camp, tmp_path_factory.mktemp("vehicle"))
+    return camp, load_passages(paths["measured"]), paths
+
+
+def test_a_car_body_channel_round_trips_through_the_sidecar(vbi_campaign):
+    _, passages, paths = vbi_campaign
+    sensor = passages[0].sensors[-1]
+    assert sensor == CAR_BODY and sensor.on_vehicle and sensor.body_label == "A3.body"
+    assert 'vehicle = "A3"' in next(paths["measured"].glob("*.toml")).read_text()
+    pytest.importorskip("h5py")
+    from tbi.measure import read_hdf5, write_hdf5
+
+    archive = write_hdf5(paths["measured"].parent / "vehicle.h5", passages[:1])
+    assert read_hdf5(archive)[0].sensors[-1] == CAR_BODY
+
+
+def test_a_car_body_channel_is_compared_with_the_vbi_run(vbi_campaign, caplog):
+    camp, passages, _ = vbi_campaign
+    right = camp.model.with_effect("vbi", **REFERENCE_EFFECTS["vbi"])
+    cmp = compare(right, passages)
+    per_sensor = cmp.error_by("sensor")
+    assert "CB3" in per_sensor
+    # The car body moves far more than the noise (peaks 0.057 m/s² against σ = 0.0016 m/s²) and
+    # the model with the truth's suspension reproduces it to the floor (measured 1.13 ×), the
+    # deck channels too.
+    peak = max(m.peak_measured for m in cmp.metrics if m.sensor == "CB3")
+    assert peak > 20 * cmp.data.sigma["CB3"]
+    assert per_sensor["CB3"] < 1.5
+    assert cmp.error < 1.5
+    # With the catalogue's stiffer suspension the car-body channel is off too (measured 3.9 ×).
+    wrong = compare(camp.model.with_effect("vbi", suspension_scale=1.0), passages).error_by("sensor")
+    assert wrong["CB3"] > 3 * per_sensor["CB3"]
+    # A moving-load model cannot simulate it: left out with the reason, one warning line.
+    with caplog.at_level(logging.WARNING, logger="tbi.compare"):
+        tlm = compare(camp.model, passages)
+    assert "CB3" not in tlm.error_by("sensor")
+    assert all("multibody" in ex["CB3"] for ex in tlm.data.excluded.values())
+    assert len([r for r in caplog.records if "CB3" in r.getMessage()]) == 1
