@@ -8,7 +8,6 @@ test; the candidates are restricted to fast ones so that these run by default.
 
 import dataclasses
 
-import pytest
 
 from tbi.diagnose import diagnose
 from tbi.synth import viaduct_campaign

@@ -9,7 +9,6 @@ and read back; the model under test runs its own VBI simulation.
 import dataclasses
 import logging
 
-import numpy as np
 import pytest
 
 from tbi.compare import compare

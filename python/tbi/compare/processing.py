@@ -361,12 +361,12 @@ def noise_floor(prepared: list[PreparedPassage], *, given: Sequence[Mapping[str,
         value = given_noise(sid, q, *given)
         if value is not None:
             sigma[sid], source[sid], how[sid] = value, NOISE_GIVEN, "given"
-    for sid, (s, m, n_p) in sums.items():
+    for sid, (total, count, n_p) in sums.items():
         if sid in sigma:
             continue
-        sigma[sid] = float(np.sqrt(s / m))
+        sigma[sid] = float(np.sqrt(total / count))
         source[sid] = NOISE_QUIET
-        how[sid] = f"rms before the train arrives, {int(m)} samples from {int(n_p)} passages"
+        how[sid] = f"rms before the train arrives, {int(count)} samples from {int(n_p)} passages"
     if entry_times_s is not None:
         fallback: dict[str, list[float]] = {}
         for pp, tau in zip(prepared, entry_times_s):
@@ -379,11 +379,11 @@ def noise_floor(prepared: list[PreparedPassage], *, given: Sequence[Mapping[str,
                     acc[0] += est[0] ** 2 * est[1]
                     acc[1] += est[1]
                     acc[2] += 1
-        for sid, (s, m, n_p) in fallback.items():
-            sigma[sid] = float(np.sqrt(s / m))
+        for sid, (total, count, n_p) in fallback.items():
+            sigma[sid] = float(np.sqrt(total / count))
             source[sid] = NOISE_PRE_ENTRY
             how[sid] = (f"no quiet stretch: residual of a smooth fit of the record before the fitted entry, "
-                        f"{int(m)} samples from {int(n_p)} passages")
+                        f"{int(count)} samples from {int(n_p)} passages")
     for pp in prepared:
         for k, sid in enumerate(pp.sensor_ids):
             if sid in sigma:

@@ -244,6 +244,7 @@ def diagnose_round(model: Model, data: Dataset, comparison: Comparison, *,
     _JOB = None
     for k in todo:
         c = out[k]
+        assert c is not None  # every pending candidate was appended above
         fit, after, error = results[k]
         if error is not None:
             c.status, c.reason = "failed", f"fit failed: {error}"

@@ -228,7 +228,7 @@ class Model:
 
     # ------------------------------------------------------------------ variants
     def _derive(self, **changes) -> "Model":
-        kw = dict(structure=self.structure, modes=self.base_modes, damping=self.damping,
+        kw: dict[str, Any] = dict(structure=self.structure, modes=self.base_modes, damping=self.damping,
                   max_frequency_hz=self.max_frequency_hz, trains=self.trains, dt=self.dt, method=self.method,
                   name=self.name, effects=self.effects, ritz_springs=self.ritz_springs,
                   static_correction=self.static_correction, track_irregularity=self.track_irregularity,

@@ -59,7 +59,6 @@ def smoothed_rails(modes: ModeData, offsets: np.ndarray, weights: np.ndarray) ->
     n_modes = modes.shapes["uz"].shape[0]
     new_ids: list[int] = []
     new_coords: list[np.ndarray] = []
-    new_cols: dict[str, dict[str, np.ndarray]] = {k: {} for k in ("uz", "ry")}
     shapes = {k: v.copy() for k, v in modes.shapes.items()}
     shapes.setdefault("ry", base_ry.copy())
     sets = dict(modes.sets)
