@@ -122,3 +122,13 @@ def test_repeated_processing_warnings_are_one_line_per_cause(caplog):
     assert offset == [w for w in data.warnings if "displacement offset" in w]
     # Every warning line has its own cause.
     assert len(caplog.records) == len({r.getMessage() for r in caplog.records})
+
+
+def test_cli_noise_levels_are_parsed_or_refused():
+    from tbi.commands.compare import noise_levels
+    from tbi.errors import InputError
+
+    assert noise_levels(["acceleration=0.0016", "A3=2e-3"]) == {"acceleration": 0.0016, "A3": 0.002}
+    for bad in ("acceleration", "A1=-1", "=0.1", "A1=abc"):
+        with pytest.raises(InputError, match="--noise"):
+            noise_levels([bad])

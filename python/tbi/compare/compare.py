@@ -20,7 +20,8 @@ from .align import PassageFit, align, fit_speed
 from .evidence import Evidence
 from .localise import Localisation, localise
 from .metrics import WINDOW_NAMES, ChannelMetrics, channel_metrics
-from .processing import NOISE_ABOVE_BAND, NOISE_PRE_ENTRY, NoiseFloor, PreparedPassage, Processing, noise_floor, prepare
+from .processing import (NOISE_ABOVE_BAND, NOISE_PRE_ENTRY, NoiseFloor, PreparedPassage, Processing, check_noise_floor,
+                         noise_floor, prepare)
 from .report import comparison_dict, text_report
 
 log = logging.getLogger(__name__)
@@ -75,9 +76,12 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
     if any(src == NOISE_ABOVE_BAND for src in floor.source.values()):
         # No quiet stretch before the earliest possible entry: align once with the provisional
         # floor, then estimate from the record before each fitted entry time.
-        provisional = Dataset(list(passages), prepared, band, processing, floor.sigma, floor.method)
+        # Alignment weights only: an undefined estimate falls back to the rms of the filtered signal.
+        weights = {sid: v if v > 0 else _signal_rms(prepared, sid) for sid, v in floor.sigma.items()}
+        provisional = Dataset(list(passages), prepared, band, processing, weights, floor.method)
         taus = [fit.tau for fit in evaluate(model, provisional, speed_factors=[1.0] * len(prepared))]
         floor = noise_floor(prepared, given=given, entry_times_s=taus)
+    check_noise_floor(floor)
     warnings = notes + _noise_warnings(floor, processing)
     cutoff = cutoff_warning(model, band)
     if cutoff:
@@ -157,6 +161,14 @@ def cutoff_warning(model: Model, band: tuple[float, float]) -> str | None:
              if missing else "")
     return (f"incoherent mode cut-off: {ends}, below the comparison band top {top:.3g} Hz{named} — raise "
             f"max_frequency_hz to ≥ {2 * top:.3g} Hz (2 × the band top, the default) or lower the band")
+
+
+def _signal_rms(prepared: list[PreparedPassage], sensor_id: str) -> float:
+    """rms of a sensor's filtered signal over every valid sample (a scale, not a noise floor)."""
+    parts = [pp.y[pp.valid[:, k], k] for pp in prepared for k, sid in enumerate(pp.sensor_ids) if sid == sensor_id]
+    values = np.concatenate(parts) if parts else np.zeros(0)
+    rms = float(np.sqrt(np.mean(values**2))) if values.size else 0.0
+    return rms if rms > 0 else 1.0
 
 
 def _noise_warnings(floor: NoiseFloor, processing: Processing) -> list[str]:

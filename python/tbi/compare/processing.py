@@ -392,11 +392,16 @@ def noise_floor(prepared: list[PreparedPassage], *, given: Sequence[Mapping[str,
             source[sid] = NOISE_ABOVE_BAND
             how[sid] = ("no quiet stretch: content above the band, scaled as white noise (an upper bound: "
                         "bridge response above the band counts as noise)")
-    for sid, v in sigma.items():
-        if not v > 0:
-            raise ValueError(f"sensor {sid}: the noise floor is zero (a synthetic record without noise?); "
-                             "add noise or give processing noise explicitly")
     return NoiseFloor(sigma, source, how)
+
+
+def check_noise_floor(floor: NoiseFloor) -> None:
+    """Refuse a zero or undefined noise floor (it would divide every error)."""
+    for sid, v in floor.sigma.items():
+        if not v > 0:
+            raise ValueError(f"sensor {sid}: the noise floor is zero or undefined (a synthetic record without noise, "
+                             "or no stretch to estimate it from); add noise or give it (Processing(noise=...), "
+                             "--noise, [noise] in the model file)")
 
 
 def pre_entry_noise(pp: PreparedPassage, k: int, entry_time_s: float) -> tuple[float, int] | None:
