@@ -62,3 +62,23 @@ def test_a_car_body_channel_is_compared_with_the_vbi_run(vbi_campaign, caplog):
     assert "CB3" not in tlm.error_by("sensor")
     assert all("multibody" in ex["CB3"] for ex in tlm.data.excluded.values())
     assert len([r for r in caplog.records if "CB3" in r.getMessage()]) == 1
+
+
+def test_diagnose_uses_a_car_body_channel(tmp_path):
+    # Hidden: the car-body accelerometer reads 25 % high (a calibration error) in a truth with VBI
+    # trains; the model runs VBI with the truth's suspension. The diagnosis must find the gain on
+    # that channel, which only a vehicle channel can show.
+    camp = viaduct_campaign([("vbi", REFERENCE_EFFECTS["vbi"]), ("sensor_gain", {"gain_CB3": 1.25})],
+                            n_passages=4, seed=6)
+    camp = dataclasses.replace(camp, sensors=viaduct_sensors() + (CAR_BODY,))
+    paths = write_campaign(camp, tmp_path)
+    passages = load_passages(paths["measured"])
+    from tbi.diagnose import diagnose
+
+    model = camp.model.with_effect("vbi", **REFERENCE_EFFECTS["vbi"])
+    diag = diagnose(model, passages, effects=["sensor_gain", "damping"], apply=True, max_rounds=2, workers=1)
+    assert diag.found == ["sensor_gain"]
+    gains = diag.model.effect_params("sensor_gain")
+    assert gains["gain_CB3"] == pytest.approx(1.25, abs=0.01)
+    assert all(abs(v - 1) < 0.01 for k, v in gains.items() if k != "gain_CB3")
+    assert diag.ledger.errors[-1] < 1.5
