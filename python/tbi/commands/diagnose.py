@@ -14,9 +14,11 @@ DESCRIPTION = """\
 Compare the model with the measured passages, screen the residual's signatures, fit every
 candidate effect of the catalogue (bounded parameters) on half of the passages and score it on
 the other half, and rank the candidates by held-out error reduction, with the fitted parameters,
-their uncertainty and the evidence in words. It answers "nothing explains the residual beyond
-noise" when no candidate removes at least 0.1 noise variance on the held-out passages with a
-parameter at least 3 sigma from 'no effect'.
+their uncertainty and the evidence in words. A candidate is accepted when it removes at least
+0.1 noise variance on the held-out passages with a parameter at least 3 sigma from 'no effect'
+and a physical size above its threshold (e.g. a stiffness 0.5 % from 1). Without one the answer
+is "the model agrees with the measurements within noise" (error <= 1.5 x the floor) or "the
+model is still wrong ... no catalogue effect explains it", with where the residual sits.
 
 --apply  adds the best accepted effect, refits all added effects jointly, compares again, and
          repeats until nothing more is found; the ledger of revisions and the revised model file
