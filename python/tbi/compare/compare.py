@@ -20,7 +20,8 @@ from .align import PassageFit, align, fit_speed
 from .evidence import Evidence
 from .localise import Localisation, localise
 from .metrics import WINDOW_NAMES, ChannelMetrics, channel_metrics
-from .processing import PreparedPassage, Processing, noise_floor, prepare
+from .processing import (NOISE_ABOVE_BAND, NOISE_PRE_ENTRY, NoiseFloor, PreparedPassage, Processing, check_noise_floor,
+                         noise_floor, prepare)
 from .report import comparison_dict, text_report
 
 log = logging.getLogger(__name__)
@@ -40,13 +41,15 @@ class Dataset:
     processing: Processing
     sigma: dict[str, float]
     sigma_method: dict[str, str]
+    sigma_source: dict[str, str] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
 
     def weights_sigma(self, pp: PreparedPassage) -> np.ndarray:
         return np.array([self.sigma[s] for s in pp.sensor_ids])
 
     def subset(self, indices: Sequence[int]) -> "Dataset":
         return Dataset([self.passages[i] for i in indices], [self.prepared[i] for i in indices], self.band,
-                       self.processing, self.sigma, self.sigma_method)
+                       self.processing, self.sigma, self.sigma_method, self.sigma_source, self.warnings)
 
     @property
     def excluded(self) -> dict[str, dict[str, str]]:
@@ -61,13 +64,127 @@ def prepare_dataset(model: Model, passages: Sequence[Passage], processing: Proce
         raise ValueError("no passages to compare")
     band = processing.resolve_band(model)
     prepared = [prepare(p, band, processing, list(sensors) if sensors else None) for p in passages]
+    prepared = _without_unsimulated_vehicle_channels(model, prepared, band, processing)
+    notes = summarise_causes([(cause, pp.passage.id, sid) for pp in prepared for cause, sid in pp.notes]
+                             + [(f"not compared: {why}", pp.passage.id, sid)
+                                for pp in prepared for sid, why in pp.excluded.items()])
     for pp in prepared:
-        for sid, why in pp.excluded.items():
-            log.warning("passage %s, sensor %s not compared: %s", pp.passage.id, sid, why)
         if not pp.sensor_ids:
             raise ValueError(f"passage {pp.passage.id}: no sensor can be compared ({pp.excluded})")
-    sigma, how = noise_floor(prepared)
-    return Dataset(list(passages), prepared, band, processing, sigma, how)
+    given = (getattr(model, "noise_levels", None), processing.noise)
+    floor = noise_floor(prepared, given=given)
+    if any(src == NOISE_ABOVE_BAND for src in floor.source.values()):
+        # No quiet stretch before the earliest possible entry: align once with the provisional
+        # floor, then estimate from the record before each fitted entry time.
+        # Alignment weights only: an undefined estimate falls back to the rms of the filtered signal.
+        weights = {sid: v if v > 0 else _signal_rms(prepared, sid) for sid, v in floor.sigma.items()}
+        provisional = Dataset(list(passages), prepared, band, processing, weights, floor.method)
+        taus = [fit.tau for fit in evaluate(model, provisional, speed_factors=[1.0] * len(prepared))]
+        floor = noise_floor(prepared, given=given, entry_times_s=taus)
+    check_noise_floor(floor)
+    warnings = notes + _noise_warnings(floor, processing)
+    cutoff = cutoff_warning(model, band)
+    if cutoff:
+        warnings.append(cutoff)
+    for w in warnings:
+        log.warning("%s", w)
+    return Dataset(list(passages), prepared, band, processing, floor.sigma, floor.method, floor.source, warnings)
+
+
+def _without_unsimulated_vehicle_channels(model: Model, prepared: list[PreparedPassage], band: tuple[float, float],
+                                          processing: Processing) -> list[PreparedPassage]:
+    """Vehicle channels the model cannot simulate (it runs moving loads, not multibody trains)
+    leave the comparison with the model's reason: one simulation tells."""
+    probe = next((pp for pp in prepared if any(pp.passage.sensors[j].on_vehicle for j in pp.columns)), None)
+    if probe is None:
+        return prepared
+    reasons = {sid: why for sid, why in model.simulate(probe.passage).unsimulated.items()
+               if probe.passage.sensors[probe.passage.sensor_ids.index(sid)].on_vehicle}
+    if not reasons:
+        return prepared
+    out = []
+    for pp in prepared:
+        drop = [sid for sid in pp.sensor_ids if sid in reasons]
+        if drop:
+            keep = [sid for sid in pp.sensor_ids if sid not in reasons]
+            excluded = dict(pp.excluded)
+            pp = prepare(pp.passage, band, processing, keep)
+            pp.excluded = {**excluded, **{sid: reasons[sid] for sid in drop}}
+        out.append(pp)
+    return out
+
+
+def summarise_causes(items: Sequence[tuple[str, str, str]]) -> list[str]:
+    """One line per cause from (cause, passage id, sensor id) items: the sensors and passages it hit."""
+    by_cause: dict[str, dict[str, list[str]]] = {}
+    for cause, pid, sid in items:
+        by_cause.setdefault(cause, {}).setdefault(sid, []).append(pid)
+    out = []
+    for cause, sensors in by_cause.items():
+        passages = list(dict.fromkeys(p for ps in sensors.values() for p in ps))
+        shown = ", ".join(passages[:4]) + (f", … ({len(passages)} passages)" if len(passages) > 4 else "")
+        out.append(f"{cause} — sensor{'s' if len(sensors) > 1 else ''} {', '.join(sensors)} in "
+                   f"{len(passages)} passage{'s' if len(passages) > 1 else ''} ({shown})")
+    return out
+
+
+def cutoff_warning(model: Model, band: tuple[float, float]) -> str | None:
+    """A warning when the model's modes end below the comparison band's top (None if coherent).
+
+    Modes between the cut-off and the band top respond in the band but are missing from the model,
+    so the comparison would judge the model on physics it was told to leave out. The default
+    cut-off is 2 × the band top (docs/diagnosis.md, "The model").
+    """
+    top = float(band[1])
+    fmax = float(model.max_frequency_hz)
+    if model.is_fe:
+        if fmax >= top:
+            return None
+        try:
+            assert model.structure is not None
+            freqs = model.structure.solve(max_frequency_hz=top).frequencies_hz
+            missing = [float(f) for f in freqs if fmax < f <= top]
+        except Exception as e:  # the warning must not stop the comparison
+            log.debug("cut-off check: %s", e)
+            missing = []
+        ends = f"the model's modes end at {fmax:.3g} Hz"
+    else:
+        assert model.base_modes is not None
+        available = np.asarray(model.base_modes.frequencies_hz, float)
+        kept_top = min(fmax, float(available.max())) if available.size else 0.0
+        if kept_top >= top:
+            return None
+        missing = [float(f) for f in available if kept_top < f <= top]
+        ends = (f"the model's modes end at {kept_top:.3g} Hz" + ("" if fmax <= available.max() else
+                                                                   " (the last mode of the mode file)"))
+    named = (f"; missing in the band: {', '.join(f'{f:.3g}' for f in dict.fromkeys(round(f, 2) for f in missing))} Hz"
+             if missing else "")
+    return (f"incoherent mode cut-off: {ends}, below the comparison band top {top:.3g} Hz{named} — raise "
+            f"max_frequency_hz to ≥ {2 * top:.3g} Hz (2 × the band top, the default) or lower the band")
+
+
+def _signal_rms(prepared: list[PreparedPassage], sensor_id: str) -> float:
+    """rms of a sensor's filtered signal over every valid sample (a scale, not a noise floor)."""
+    parts = [pp.y[pp.valid[:, k], k] for pp in prepared for k, sid in enumerate(pp.sensor_ids) if sid == sensor_id]
+    values = np.concatenate(parts) if parts else np.zeros(0)
+    rms = float(np.sqrt(np.mean(values**2))) if values.size else 0.0
+    return rms if rms > 0 else 1.0
+
+
+def _noise_warnings(floor: NoiseFloor, processing: Processing) -> list[str]:
+    """One line per fallback kind of the noise floor, naming the sensors."""
+    out = []
+    quiet = (f"no quiet stretch of {processing.noise_min_s:g} s before the earliest possible entry "
+             f"(sidecar entry − {processing.max_offset_s:g} s − {processing.noise_margin_s:g} s) in any passage")
+    for src, words in ((NOISE_PRE_ENTRY, "estimated from the record before the fitted entry time (residual of a "
+                                         "smooth fit)"),
+                       (NOISE_ABOVE_BAND, "estimated from the content above the band — an upper bound, likely too "
+                                          "high; give the noise level (Processing(noise=...), --noise, [noise] in "
+                                          "the model file)")):
+        ids = [sid for sid, v in floor.source.items() if v == src]
+        if ids:
+            out.append(f"noise floor of {', '.join(ids)}: {quiet}; {words}")
+    return out
 
 
 def evaluate(model: Model, data: Dataset, *, taus: Sequence[float] | None = None, coarse: bool = True,
@@ -138,6 +255,11 @@ class Comparison:
             num += float(np.sum((fit.residual / sig) ** 2))
             den += float(np.sum((np.where(fit.mask, fit.prepared.y, 0.0) / sig) ** 2))
         return float(np.sqrt(num / den))
+
+    @property
+    def warnings(self) -> list[str]:
+        """What makes the comparison less trustworthy, one line per cause (noise-floor fallbacks, ...)."""
+        return list(self.data.warnings)
 
     def error_by(self, key: str) -> dict:
         """Pooled error/noise grouped by "sensor", "passage" or "window"."""

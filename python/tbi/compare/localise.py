@@ -133,17 +133,18 @@ def localise(cmp, evidence: Callable[[Any], Evidence] = gather) -> Localisation:
     for sid, e in per_sensor.items():
         s = sensors[sid]
         loc.sensors.append({"sensor": sid, "x_m": s.x_m, "y_m": s.y_m, "error_to_noise": e,
-                            "group": "deck edge" if abs(s.y_m) >= EDGE_OFFSET_M else "centre line"})
+                            "group": _group(s)})
     groups: dict = {}
     for m in cmp.metrics:
-        g = "deck edge" if abs(sensors[m.sensor].y_m) >= EDGE_OFFSET_M else "centre line"
+        g = _group(sensors[m.sensor])
         d = groups.setdefault(g, [0.0, 0])
         d[0] += m.error_to_noise**2 * m.n
         d[1] += m.n
     loc.sensor_groups = {g: float(np.sqrt(a / n)) for g, (a, n) in groups.items() if n}
     ws = max(loc.sensors, key=lambda d: d["error_to_noise"])
-    phrase = f"sensors: worst {ws['sensor']} ({ws['group']}, x = {ws['x_m']:g} m) at {ws['error_to_noise']:.3g}× noise"
-    if len(loc.sensor_groups) == 2:
+    at = "on the train" if ws["group"] == "vehicle" else f"x = {ws['x_m']:g} m"
+    phrase = f"sensors: worst {ws['sensor']} ({ws['group']}, {at}) at {ws['error_to_noise']:.3g}× noise"
+    if {"deck edge", "centre line"} <= set(loc.sensor_groups):
         phrase += (f"; deck edges {loc.sensor_groups['deck edge']:.3g}× vs centre line "
                    f"{loc.sensor_groups['centre line']:.3g}×")
     if ev.edge_antisymmetry is not None and ev.edge_antisymmetry > 0.7:
@@ -179,6 +180,33 @@ def localise(cmp, evidence: Callable[[Any], Evidence] = gather) -> Localisation:
         loc.words.append(f"  worst passage {worst['passage']} ({worst['train']}, {worst['speed_kmh']:.0f} km/h) "
                          f"{worst['error_to_noise']:.3g}× noise; trend {slope:+.2g}× per 100 km/h")
     return loc
+
+
+def _group(sensor) -> str:
+    """"vehicle" for a sensor on the train, else "deck edge" or "centre line" by its offset."""
+    if getattr(sensor, "on_vehicle", False):
+        return "vehicle"
+    return "deck edge" if abs(sensor.y_m) >= EDGE_OFFSET_M else "centre line"
+
+
+def where_it_fails(loc: Localisation) -> str:
+    """One line: the sensors, band, time window and speeds holding most of the residual."""
+    parts = []
+    worst = sorted(loc.sensors, key=lambda d: -d["error_to_noise"])[:3]
+    if worst:
+        parts.append("sensors " + ", ".join(f"{d['sensor']} ({d['error_to_noise']:.3g}×)" for d in worst))
+    if loc.bands:
+        wb = max(loc.bands, key=lambda d: d["residual_share"])
+        parts.append(f"band {wb['band']} ({100 * wb['residual_share']:.0f} % of the residual)")
+    if loc.windows:
+        ww = max(loc.windows, key=lambda d: d["error_to_noise"])
+        parts.append(f"{_window_phrase(ww['window'])} ({ww['error_to_noise']:.3g}×)")
+    speeds = [s for s in loc.speeds if s["error_to_noise"] is not None]
+    if speeds:
+        ws = max(speeds, key=lambda s: s["error_to_noise"])
+        parts.append(f"worst at {ws['speed_kmh']:.0f} km/h ({ws['train']}, {ws['error_to_noise']:.3g}×"
+                     + (", near resonance)" if ws["near_resonance"] else ")"))
+    return "; ".join(parts)
 
 
 def _window_phrase(w: str) -> str:

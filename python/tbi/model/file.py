@@ -26,7 +26,9 @@ solver settings, the trains by measured name, and the effects added by ``tbi dia
     eccentricity = 0.0
 
     [dynamics]
-    damping = 0.01                   # ζ, scalar or one per mode
+    damping = 0.01                   # ζ, scalar or one per mode; or instead a rule of the frequency:
+                                     # damping_rule = { zeta0 = 0.01, reference_hz = 30.0, exponent = 1.0 }
+                                     # (ζ(f) = ζ₀·max(1, (f/f_ref)^p))
     max_frequency_hz = 60.0          # optional; default 2 × the EN 1990 cut-off
 
     [solver]
@@ -39,6 +41,10 @@ solver settings, the trains by measured name, and the effects added by ``tbi dia
     [track]                          # optional: the track's vertical profile, for the irregularity
     profile = "track_profile.csv"    # candidate (VBI): a measured profile (tbi.track layout), or
                                      # irregularity = "german-low", seed = 7, band_m = [3, 25]
+
+    [noise]                          # optional: known noise floors [SI] within the comparison band,
+    acceleration = 0.0016            # by quantity or by sensor id (an id wins); else estimated
+    A3 = 0.002
 
     [[effect]]                       # optional, in order; written by tbi diagnose --apply
     name = "damping"
@@ -63,6 +69,7 @@ from ..errors import InputError
 from ..fe import BeamModel, PointMass, Span, Support, Track
 from ..track import SPECTRA, Irregularity
 from ..update.model_file import load_model_file
+from .damping import DampingRule
 from .model import Model
 from .structure import JointSpring, Structure
 
@@ -70,7 +77,7 @@ FORMAT = "tbi.model/1"
 #: The beam-model file of tbi.update (docs/updating.md), accepted as a model and in [structure] file.
 BEAM_MODEL_FORMAT = "tbi.beam-model/1"
 
-_TOP = {"format", "name", "structure", "modes", "dynamics", "solver", "trains", "track", "effect"}
+_TOP = {"format", "name", "structure", "modes", "dynamics", "solver", "trains", "track", "noise", "effect"}
 # [track]: the track's vertical irregularity (a measured profile file, or a spectrum + seed), for the
 # irregularity candidate of tbi diagnose (VBI runs).
 _TRACK_TABLE = {"profile", "irregularity", "seed", "band_m", "harmonics", "grid_spacing_m", "amplitude"}
@@ -106,11 +113,15 @@ def read_model(path: str | Path) -> Model:
     modes = _modes(f, f.table(doc, "modes")) if has_m else None
 
     dyn = f.table(doc, "dynamics")
-    f.check_keys(dyn, {"damping", "max_frequency_hz"}, table="dynamics")
+    f.check_keys(dyn, {"damping", "damping_rule", "max_frequency_hz"}, table="dynamics")
     damping = dyn.get("damping", DEFAULT_DAMPING)
     values = damping if isinstance(damping, list) else [damping]
     if not values or not all(isinstance(z, (int, float)) and not isinstance(z, bool) and 0 <= z < 1 for z in values):
         raise f.error(f"damping ratio(s) must be numbers in [0, 1), got {damping!r}", "damping", "dynamics")
+    if "damping_rule" in dyn:
+        if "damping" in dyn:
+            raise f.error("give damping or damping_rule, not both", "damping_rule", "dynamics")
+        damping = _damping_rule(f, f.table(dyn, "damping_rule", table="dynamics"))
     fmax = f.get_number(dyn, "max_frequency_hz", table="dynamics", default=None, above=0.0)
 
     sol = f.table(doc, "solver")
@@ -126,9 +137,11 @@ def read_model(path: str | Path) -> Model:
         refs[key] = value if value in _catalogue_names() else str((f.path.parent / value).resolve())
 
     irregularity = _track_irregularity(f, f.table(doc, "track"))
+    noise_table = f.table(doc, "noise")
+    noise = {key: f.get_number(noise_table, key, table="noise", above=0.0) for key in noise_table}
     try:
         model = Model(structure=structure, modes=modes, damping=damping, max_frequency_hz=fmax, trains=trains,
-                      dt=dt, method=method, name=name, track_irregularity=irregularity)
+                      dt=dt, method=method, name=name, track_irregularity=irregularity, noise_levels=noise)
     except (ValueError, InputError) as e:
         raise f.error(str(e)) from None
     model.train_refs = refs
@@ -142,6 +155,19 @@ def read_model(path: str | Path) -> Model:
         except (KeyError, ValueError) as e:
             raise f.error(str(e).strip("'\""), "name", "effect", i) from None
     return model
+
+
+def _damping_rule(f: TomlFile, t: dict) -> DampingRule:
+    """[dynamics.damping_rule] zeta0, reference_hz (30), exponent (1): ζ(f) = ζ₀·max(1, (f/f_ref)^p)."""
+    table = "dynamics.damping_rule"
+    f.check_keys(t, {"zeta0", "reference_hz", "exponent"}, table=table)
+    zeta0 = f.get_number(t, "zeta0", table=table, non_negative=True)
+    reference = f.get_number(t, "reference_hz", table=table, default=30.0, above=0.0)
+    exponent = f.get_number(t, "exponent", table=table, default=1.0, non_negative=True)
+    try:
+        return DampingRule(zeta0, reference, exponent)
+    except ValueError as e:
+        raise f.error(str(e), "zeta0", table) from None
 
 
 def _track_irregularity(f: TomlFile, t: dict):
@@ -302,12 +328,21 @@ def _catalogue_names() -> tuple[str, ...]:
 
 
 def _train(f: TomlFile, key: str, value: str):
+    """A [trains] entry: a catalogue name, an axle-list train file (docs/trains.md) or a multibody
+    (VBI) train file (docs/vbi-matrices.md §5, told apart by its ``kind`` key)."""
     if value in tr.catalogue():
         return tr.get(value)
     path = (f.path.parent / value).resolve()
-    if not path.exists():
+    if not path.is_file():
         raise f.error(f"{value!r} is neither a catalogue train ({', '.join(tr.catalogue())}) nor a file", key, "trains")
-    return tr.load_train(path)
+    try:
+        if "kind" in TomlFile(path).data:
+            return tr.load_vbi_train(path)
+        return tr.load_train(path)
+    except InputError:
+        raise
+    except (ValueError, OSError) as e:
+        raise f.error(f"train file {path}: {e}", key, "trains") from None
 
 
 # ---------------------------------------------------------------------------------------- writing
@@ -339,8 +374,13 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
             raise ValueError("model_text: a mode-file model needs modes_file=")
         doc["modes"] = {"file": modes_file}
     z = model.damping
-    doc["dynamics"] = {"damping": float(z) if isinstance(z, float) else [float(v) for v in z],
-                       "max_frequency_hz": float(model.max_frequency_hz)}
+    if isinstance(z, DampingRule):
+        doc["dynamics"] = {"damping_rule": {"zeta0": float(z.zeta0), "reference_hz": float(z.reference_hz),
+                                            "exponent": float(z.exponent)},
+                           "max_frequency_hz": float(model.max_frequency_hz)}
+    else:
+        doc["dynamics"] = {"damping": float(z) if isinstance(z, float) else [float(v) for v in z],
+                           "max_frequency_hz": float(model.max_frequency_hz)}
     doc["solver"] = {"method": model.method}
     if model.dt is not None:
         doc["solver"]["dt"] = float(model.dt)
@@ -356,6 +396,8 @@ def model_text(model: Model, *, modes_file: str | None = None, comment: str = ""
     track = _track_table(getattr(model, "track_irregularity", None))
     if track is not None:
         doc["track"] = track
+    if model.noise_levels:
+        doc["noise"] = dict(model.noise_levels)
     if model.effects:
         doc["effect"] = [{"name": a.name, **{k: float(v) for k, v in a.params.items()}} for a in model.effects]
     return dumps(doc, comment=comment or None)
