@@ -76,7 +76,7 @@ def test_dask_sweep_survives_a_killed_worker(tmp_path, cluster):
     a, b = snapshot(out), snapshot(tmp_path / "local")
     assert sorted(a) == sorted(b)
     for name in a:
-        assert a[name][2] == b[name][2], name
+        assert a[name][1] == b[name][1], name
     for name in outcome.results:
         assert np.array_equal(outcome.results[name].max_acceleration, local.results[name].max_acceleration)
 
@@ -92,4 +92,4 @@ def test_dask_vbi_sweep_equals_the_local_one(tmp_path, cluster):
     remote = run_sweep(cfg, tmp_path / "dask", dask=cluster, progress=False, report=False)
     assert local.runs_computed == remote.runs_computed == 4
     a, b = snapshot(tmp_path / "dask"), snapshot(tmp_path / "local")
-    assert sorted(a) == sorted(b) and all(a[n][2] == b[n][2] for n in a)
+    assert sorted(a) == sorted(b) and all(a[n][1] == b[n][1] for n in a)

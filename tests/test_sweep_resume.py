@@ -4,6 +4,7 @@ finished runs, without losing or duplicating any, and ends identical to an unint
 import json
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
@@ -13,7 +14,7 @@ import numpy as np
 import pytest
 
 from tbi.sweep.runner import run_sweep
-from tbi.sweep.store import RecordStore, StoreError
+from tbi.sweep.store import DATABASE, RecordStore, StoreError, count_records, iter_records
 
 REPO = Path(__file__).resolve().parents[1]
 BENCH_MODES = REPO / "benches" / "data" / "bench_3x25.modes"
@@ -64,15 +65,15 @@ def cli(*args, **kw):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
 
 
-def records(out: Path) -> list[Path]:
-    d = out / "records"
-    return sorted(d.glob("*.json")) if d.exists() else []
+def records(out: Path) -> list[dict]:
+    """The stored records of a results folder, in run-id order."""
+    return [rec for _, rec in iter_records(out)]
 
 
 def wait_for_records(proc, out: Path, n: int, timeout=120.0) -> int:
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
-        k = len(records(out))
+        k = count_records(out)
         if k >= n:
             return k
         if proc.poll() is not None:
@@ -81,8 +82,10 @@ def wait_for_records(proc, out: Path, n: int, timeout=120.0) -> int:
     pytest.fail("no records appeared")
 
 
-def snapshot(out: Path) -> dict[str, tuple]:
-    return {p.name: (p.stat().st_ino, p.stat().st_mtime_ns, p.read_bytes()) for p in records(out)}
+def snapshot(out: Path) -> dict[str, tuple[int, bytes]]:
+    """Per run id: the record's row (it changes if the record is written again) and its
+    canonical text (``json.dumps`` of the stored record, the exported form compared)."""
+    return {rec["run_id"]: (seq, json.dumps(rec).encode()) for seq, rec in iter_records(out)}
 
 
 def assert_same_results(a: Path, b: Path) -> None:
@@ -90,7 +93,7 @@ def assert_same_results(a: Path, b: Path) -> None:
     ra, rb = snapshot(a), snapshot(b)
     assert sorted(ra) == sorted(rb)
     for name in ra:
-        assert ra[name][2] == rb[name][2], name
+        assert ra[name][1] == rb[name][1], name
     for f in ("max_response.csv", "verdicts.csv"):
         assert (a / f).read_bytes() == (b / f).read_bytes(), f
     for npz in a.glob("peaks_*.npz"):
@@ -121,8 +124,8 @@ def test_sigkill_then_resume_is_identical(tmp_path, reference):
     assert proc.returncode == -signal.SIGKILL
     before = snapshot(out)
     assert 40 <= len(before) < N_RUNS, "the kill must land mid-sweep"
-    for name, (_, _, data) in before.items():
-        json.loads(data)  # every stored record is complete
+    for name, (_, data) in before.items():
+        assert json.loads(data)["run_id"] == name  # every stored record is complete
 
     again = cli(cfg, "--out", out, "-q")  # without --resume: refused, nothing touched
     _, err = again.communicate(timeout=120)
@@ -138,7 +141,7 @@ def test_sigkill_then_resume_is_identical(tmp_path, reference):
     assert len(after) == N_RUNS
     for name, old in before.items():
         assert after[name] == old, f"{name} was rewritten on resume"
-    assert not list((out / "records").glob(".tmp-*"))
+    assert not (out / f"{DATABASE}-wal").exists()  # closed cleanly: every record in the database
     assert_same_results(out, reference)
 
 
@@ -152,7 +155,7 @@ def test_ctrl_c_keeps_records_and_resumes(tmp_path, reference):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "--resume" in err
-    n = len(records(out))
+    n = count_records(out)
     assert 20 <= n < N_RUNS
     outcome = run_sweep(cfg, out, resume=True, threads=2, progress=False)
     assert outcome.runs_stored_before == n and outcome.runs_computed == N_RUNS - n
@@ -189,26 +192,32 @@ def test_resume_refuses_another_sweep_and_recomputes_only_missing(tmp_path):
     other = write_config(tmp_path, SMALL.replace("dt = 0.001", "dt = 0.0005"), "other.toml")
     with pytest.raises(StoreError, match="another sweep"):
         run_sweep(other, out, resume=True, progress=False)
-    # Lost records and a stale temporary file: resume recomputes exactly the missing runs.
+    # Missing records: resume recomputes exactly those runs, and rewrites none of the others.
     lost = sorted(ref)[:2]
-    for name in lost:
-        (out / "records" / name).unlink()
-    (out / "records" / f".tmp-{lost[0]}.12345").write_text('{"run_id": "half')
-    again = run_sweep(cfg, out, resume=True, progress=False)
+    with sqlite3.connect(out / DATABASE) as con:
+        con.executemany("DELETE FROM records WHERE run_id = ?", [(r,) for r in lost])
+    con.close()
+    computed = []
+    again = run_sweep(cfg, out, resume=True, progress=False, on_record=lambda r: computed.append(r["run_id"]))
     assert (again.runs_stored_before, again.runs_computed) == (4, 2)
-    assert {k: v[2] for k, v in snapshot(out).items()} == {k: v[2] for k, v in ref.items()}
-    assert not list((out / "records").glob(".tmp-*"))
+    assert sorted(computed) == lost
+    after = snapshot(out)
+    assert {k: v[1] for k, v in after.items()} == {k: v[1] for k, v in ref.items()}
+    assert all(after[k] == ref[k] for k in ref if k not in lost)
     # --overwrite starts again.
     fresh = run_sweep(other, out, overwrite=True, progress=False)
     assert fresh.runs_computed == 6
 
 
 def test_store_never_writes_a_run_twice(tmp_path):
-    manifest = {"config_hash": "h", "run_ids": ["a", "b"]}
-    store = RecordStore.open(tmp_path, manifest, resume=False)
+    manifest = {"config_hash": "h"}
+    store = RecordStore.open(tmp_path, manifest, ["a", "b"], resume=False)
     store.write({"run_id": "a", "x": [0.1]})
     with pytest.raises(StoreError, match="already stored"):
         store.write({"run_id": "a", "x": [0.2]})
-    (tmp_path / "records" / "zzz.json").write_text("{}")
+    store.close()
+    # A store of the same sweep whose plan lost run "a": its record is of no run of this sweep.
     with pytest.raises(StoreError, match="no run of this sweep"):
-        RecordStore.open(tmp_path, manifest, resume=True)
+        RecordStore.open(tmp_path, manifest, ["b"], resume=True)
+    with RecordStore.open(tmp_path, manifest, ["a", "b"], resume=True) as again:
+        assert again.done() == {"a"} and again.read("a") == {"run_id": "a", "x": [0.1]}

@@ -115,8 +115,7 @@ def test_vbi_records_equal_single_simulate_passages(vbi_sweep):
     bridge = tbi.Bridge.from_file(SS25, damping=0.01)
     out = vbi_sweep.out
     checked = 0
-    for path in records(out):
-        rec = json.loads(path.read_text())
+    for rec in records(out):
         assert rec["model"] == "vbi"
         train = tbi.trains.hslm_a(int(rec["train"][6:]), model="vbi")
         with warnings.catch_warnings():
@@ -135,8 +134,8 @@ def test_vbi_records_equal_single_simulate_passages(vbi_sweep):
         checked += 1
     assert checked == 12
     # The realisations differ (so the statistics below are not trivially equal).
-    body = {(json.loads(p.read_text())["realisation"]): json.loads(p.read_text())["max_car_body_acceleration_m_s2"]
-            for p in records(out) if ".HSLM-A1.0324.0000kmh." in p.name}
+    body = {rec["realisation"]: rec["max_car_body_acceleration_m_s2"]
+            for rec in records(out) if ".HSLM-A1.0324.0000kmh." in rec["run_id"]}
     assert len({tuple(v) for v in body.values()}) == 3
 
 
@@ -145,8 +144,7 @@ def stored_arrays(out: Path, trains, speeds, n_r):
     disp = np.empty_like(acc)
     body = np.empty((len(trains), len(speeds), n_r))
     unl = np.empty_like(body)
-    for p in records(out):
-        rec = json.loads(p.read_text())
+    for rec in records(out):
         i, j, r = trains.index(rec["train"]), speeds.index(rec["speed_kmh"]), rec["realisation"]
         acc[i, j, r], disp[i, j, r] = rec["max_acceleration_m_s2"], rec["max_displacement_m"]
         body[i, j, r] = max(rec["max_car_body_acceleration_m_s2"])
@@ -272,7 +270,7 @@ def test_measured_profile_sweep_equals_simulate(tmp_path):
             .replace('spectrum = "german-low"\nrealisations = 3\nseed = 11', 'file = "rails.csv"'))
     out = run_sweep(write_config(tmp_path, text), tmp_path / "out", progress=False, report=False)
     assert out.runs_computed == 1
-    rec = json.loads(records(tmp_path / "out")[0].read_text())
+    rec = records(tmp_path / "out")[0]
     bridge = tbi.Bridge.from_file(SS25, damping=0.01)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

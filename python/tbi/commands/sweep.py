@@ -7,8 +7,8 @@ import sys
 
 HELP = """\
 Run a sweep configuration: every train of the fleet at every speed on every bridge (one mode
-file, or a folder of them as an inventory). Each finished run is stored at once in
-OUT/records/ (atomically), so a sweep stopped by Ctrl-C or killed resumes with --resume
+file, or a folder of them as an inventory). Each finished run is committed at once to
+OUT/records.sqlite, so a sweep stopped by Ctrl-C or killed resumes with --resume
 without recomputing or duplicating anything. At the end: max_response.csv, verdicts.csv/json
 (one row per bridge), summary.json, peaks_<bridge>.npz, plots/ and report.md.
 """

@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import re
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 
 from .engine import TlmJob, feed
 from .vbi_job import VbiJob
@@ -21,15 +22,17 @@ class RunKey:
     speed_kmh: float
     realisation: int = 0
 
-    @property
+    @cached_property
     def run_id(self) -> str:
         """A file-safe id derived from the run's parameters only (never from when or where it
-        ran): readable names, and a hash of the exact values so distinct runs never collide."""
+        ran): readable names, and a hash of the exact values so distinct runs never collide.
+        Computed once per key (a resume of 10⁶ runs looks each up several times)."""
         exact = repr((self.bridge, self.train, float(self.speed_kmh).hex(), self.realisation))
         tag = hashlib.sha256(exact.encode()).hexdigest()[:10]
         return f"{_slug(self.bridge)}.{_slug(self.train)}.{self.speed_kmh:09.4f}kmh.r{self.realisation}.{tag}"
 
 
+@lru_cache(maxsize=4096)
 def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]+", "-", text).strip("-")[:40] or "x"
 

@@ -1,6 +1,6 @@
 """The results of a finished sweep on disk: tables, verdicts per bridge, plots and a report.
 
-Files in the results folder (besides ``manifest.json`` and ``records/``):
+Files in the results folder (besides ``manifest.json`` and ``records.sqlite``, see store.py):
 
 - ``max_response.csv`` — one row per bridge, train and speed: max deck acceleration and its
   point, max displacement, DAF.

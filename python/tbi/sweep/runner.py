@@ -23,7 +23,7 @@ from .config import SweepConfig, load_sweep_config
 from .engine import TlmJob, run_runs, static_peaks
 from .plan import RunKey, SweepPlan
 from .result import SpeedSweep, realisation_statistics
-from .store import MemoryStore, RecordStore
+from .store import MemoryStore, RecordStore, run_ids_digest
 from .vbi_job import VbiJob
 
 log = logging.getLogger(__name__)
@@ -142,19 +142,32 @@ def run_sweep(config: SweepConfig | str | os.PathLike, out: str | os.PathLike | 
         out = Path(out).resolve() if out else (cfg.results_dir or cfg.path.parent / "out")
         from .. import __version__
 
+        run_ids = [k.run_id for k in keys]
         manifest = {"config_hash": plan.config_hash(), "parts": plan.parts(), "title": cfg.title,
                     "config_file": str(cfg.path), "tbi_version": __version__, "model": cfg.model,
-                    "n_runs": len(keys), "run_ids": [k.run_id for k in keys]}
-        out.mkdir(parents=True, exist_ok=True)
-        records: RecordStore | MemoryStore = RecordStore.open(out, manifest, resume=resume, overwrite=overwrite)
+                    "n_runs": len(keys), "run_ids_sha256": run_ids_digest(run_ids)}
+        records: RecordStore | MemoryStore = RecordStore.open(out, manifest, run_ids, resume=resume,
+                                                              overwrite=overwrite)
     else:
         out, records, report = None, MemoryStore(), False
+    try:
+        return _run_stored(cfg, plan, keys, out, records, t0=t0, dask=dask, threads=threads, progress=progress,
+                           on_record=on_record, report=report, store=store, sperling=sperling)
+    finally:
+        records.close()
+
+
+def _run_stored(cfg: SweepConfig, plan: SweepPlan, keys: list[RunKey], out: Path | None,
+                records: RecordStore | MemoryStore, *, t0: float, dask, threads: int | None, progress: bool,
+                on_record: Callable[[dict], None] | None, report: bool, store: bool, sperling: bool) -> SweepOutcome:
+    """:func:`run_sweep` once its store is open."""
     done = records.done()
     pending = [k for k in keys if k.run_id not in done]
     outcome = SweepOutcome(config=cfg, out=out, plan=plan, runs_total=len(keys), runs_stored_before=len(done))
     if done:
         log.info("%s: %d of %d runs already stored; computing %d", out, len(done), len(keys), len(pending))
-    bar = _Progress(len(keys), len(done), progress)
+    del done  # a copy of the store's set: free it for the sweep
+    bar = _Progress(len(keys), outcome.runs_stored_before, progress)
 
     def store_record(key: RunKey, *result) -> None:
         rec = record_of(key, *result[:4], cfg.model, *result[4:])
@@ -171,7 +184,7 @@ def run_sweep(config: SweepConfig | str | os.PathLike, out: str | os.PathLike | 
         bar.close()
         if store:
             log.warning("interrupted: %d of %d runs stored in %s; run again with --resume to finish",
-                        len(done) + outcome.runs_computed, len(keys), out)
+                        outcome.runs_stored_before + outcome.runs_computed, len(keys), out)
         raise
     bar.close()
     outcome.elapsed_s = time.perf_counter() - t0
