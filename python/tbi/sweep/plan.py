@@ -27,12 +27,26 @@ class RunKey:
         """A file-safe id derived from the run's parameters only (never from when or where it
         ran): readable names, and a hash of the exact values so distinct runs never collide.
         Computed once per key (a resume of 10⁶ runs looks each up several times)."""
-        exact = repr((self.bridge, self.train, float(self.speed_kmh).hex(), self.realisation))
+        exact_prefix, slugs = _names(self.bridge, self.train)
+        speed_hex, speed_text = _speed(float(self.speed_kmh).hex())
+        # = repr((bridge, train, speed hex, realisation)), its parts cached.
+        exact = f"{exact_prefix}{speed_hex}, {self.realisation!r})"
         tag = hashlib.sha256(exact.encode()).hexdigest()[:10]
-        return f"{_slug(self.bridge)}.{_slug(self.train)}.{self.speed_kmh:09.4f}kmh.r{self.realisation}.{tag}"
+        return f"{slugs}{speed_text}kmh.r{self.realisation}.{tag}"
 
 
 @lru_cache(maxsize=4096)
+def _names(bridge: str, train: str) -> tuple[str, str]:
+    """The (bridge, train) parts of a run id: of the hashed text and of the readable name."""
+    return f"({bridge!r}, {train!r}, ", f"{_slug(bridge)}.{_slug(train)}."
+
+
+@lru_cache(maxsize=4096)
+def _speed(speed_hex: str) -> tuple[str, str]:
+    """The speed parts of a run id (keyed by the exact value's hex, so -0.0 is not 0.0)."""
+    return repr(speed_hex), f"{float.fromhex(speed_hex):09.4f}"
+
+
 def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]+", "-", text).strip("-")[:40] or "x"
 

@@ -143,12 +143,11 @@ def encode_record(record: dict) -> tuple[str, str, bytes]:
         elif _is_float_list(v):
             spec.append([k, "a"])
             lengths.append(len(v))
-            arrays.append(v)
+            arrays.append(np.array(v, dtype="<f8").tobytes())
         else:
             spec.append([k, "j"])
             values.append(v)
-    data = np.fromiter((x for a in arrays for x in a), dtype="<f8").tobytes() if arrays else b""
-    return json.dumps(spec), json.dumps(values + lengths), data
+    return json.dumps(spec), json.dumps(values + lengths), b"".join(arrays)
 
 
 def decode_record(run_id: str, spec: list, head: str, data: bytes) -> dict:
@@ -213,7 +212,8 @@ class _Layouts:
     def id_of(self, spec: str) -> int:
         i = self.by_spec.get(spec)
         if i is None:
-            i = self.con.execute("INSERT INTO layouts (spec) VALUES (?)", (spec,)).lastrowid
+            row = self.con.execute("INSERT INTO layouts (spec) VALUES (?) RETURNING id", (spec,)).fetchone()
+            i = int(row[0])
             self.by_spec[spec] = i
             self.by_id[i] = json.loads(spec)
         return i
@@ -238,7 +238,7 @@ class RecordStore:
         self.folder = folder
         self.manifest = manifest
         self.sync_interval_s = sync_interval_s
-        self._con = con
+        self._con: sqlite3.Connection | None = con
         self._lock_fd = lock_fd
         self._done = done
         self._layouts = _Layouts(con)
@@ -335,7 +335,7 @@ class RecordStore:
         the old folder, or the records committed and the JSON files redundant."""
         legacy = self.folder / LEGACY_RECORDS
         files = sorted(legacy.glob("*.json")) if legacy.exists() else []
-        con = self._con
+        con = self._live()
         con.execute("PRAGMA synchronous=FULL")  # the commit below fsyncs the WAL
         try:
             con.execute("BEGIN IMMEDIATE")
@@ -371,9 +371,14 @@ class RecordStore:
     def __len__(self) -> int:
         return len(self._done)
 
+    def _live(self) -> sqlite3.Connection:
+        if self._con is None:
+            raise StoreError(f"{self.path}: the store is closed")
+        return self._con
+
     def _insert(self, record: dict) -> None:
         spec, head, data = encode_record(record)
-        self._con.execute("INSERT INTO records (run_id, layout, head, data) VALUES (?, ?, ?, ?)",
+        self._live().execute("INSERT INTO records (run_id, layout, head, data) VALUES (?, ?, ?, ?)",
                           (record["run_id"], self._layouts.id_of(spec), head, data))
 
     def write(self, record: dict) -> None:
@@ -381,21 +386,20 @@ class RecordStore:
         this returns, a kill of this process no longer loses it."""
         run_id = record["run_id"]
         with self._mutex:
-            if self._con is None:
-                raise StoreError(f"{self.path}: the store is closed")
+            con = self._live()
             if run_id in self._done:
                 raise StoreError(f"run {run_id} is already stored: a sweep never computes a run twice")
             now = time.monotonic()
             durable = now - self._synced >= self.sync_interval_s
             if durable:
-                self._con.execute("PRAGMA synchronous=FULL")
+                con.execute("PRAGMA synchronous=FULL")
             try:
                 self._insert(record)
             except sqlite3.IntegrityError as e:
                 raise StoreError(f"run {run_id}: {e}") from None
             finally:
                 if durable:
-                    self._con.execute("PRAGMA synchronous=NORMAL")
+                    con.execute("PRAGMA synchronous=NORMAL")
                     self._synced = now
             self._done.add(run_id)
             self.written += 1
@@ -410,9 +414,7 @@ class RecordStore:
 
     def read(self, run_id: str) -> dict:
         with self._mutex:
-            if self._con is None:
-                raise StoreError(f"{self.path}: the store is closed")
-            row = self._con.execute("SELECT layout, head, data FROM records WHERE run_id = ?", (run_id,)).fetchone()
+            row = self._live().execute("SELECT layout, head, data FROM records WHERE run_id = ?", (run_id,)).fetchone()
             if row is None:
                 raise StoreError(f"{self.path}: no record of run {run_id}")
             return decode_record(run_id, self._layouts.spec(row[0]), row[1], row[2])
