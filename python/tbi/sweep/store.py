@@ -318,6 +318,10 @@ class RecordStore:
             store = cls(folder, manifest, con, lock_fd, set(), sync_interval_s=sync_interval_s)
             if legacy:
                 store._migrate(wanted)
+            elif (folder / LEGACY_RECORDS).exists():
+                # A migration killed after its commit and the new manifest: the JSON files are
+                # copies of committed records.
+                _remove_legacy(folder)
             done = set()
             for (run_id,) in con.execute("SELECT run_id FROM records"):
                 if run_id not in wanted:
@@ -354,10 +358,7 @@ class RecordStore:
             con.execute("PRAGMA synchronous=NORMAL")
         manifest = {"format": FORMAT_VERSION, **self.manifest}
         write_atomic(self.folder / MANIFEST, json.dumps(manifest, indent=1))
-        for f in legacy.iterdir() if legacy.exists() else ():
-            f.unlink()
-        if legacy.exists():
-            legacy.rmdir()
+        _remove_legacy(self.folder)
         log.info("%s: %d JSON records moved into %s", self.folder, len(files), DATABASE)
 
     def done(self) -> set[str]:
@@ -469,11 +470,20 @@ def _read_json_record(f: Path) -> dict:
     return rec
 
 
+def _is_legacy(folder: Path) -> bool:
+    """Whether ``folder`` holds JSON records still to be migrated (manifest format 1)."""
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return not (folder / DATABASE).exists() and (folder / LEGACY_RECORDS).exists()
+    return isinstance(manifest, dict) and manifest.get("format", 1) == 1
+
+
 def count_records(folder: str | os.PathLike) -> int:
     """The records stored in ``folder`` (either layout), read-only: safe while a sweep writes."""
     folder = Path(folder)
     db = folder / DATABASE
-    if db.exists():
+    if db.exists() and not _is_legacy(folder):
         con = _connect(db, readonly=True)
         try:
             return con.execute("SELECT count(*) FROM records").fetchone()[0]
@@ -491,7 +501,7 @@ def iter_records(folder: str | os.PathLike) -> Iterator[tuple[int, dict]]:
     the record is written again. ``json.dumps(record)`` is the record's canonical text."""
     folder = Path(folder)
     db = folder / DATABASE
-    if db.exists():
+    if db.exists() and not _is_legacy(folder):
         con = _connect(db, readonly=True)
         try:
             layouts = _Layouts(con)
@@ -509,12 +519,16 @@ def iter_records(folder: str | os.PathLike) -> Iterator[tuple[int, dict]]:
 def _remove_records(folder: Path) -> None:
     for name in (DATABASE, f"{DATABASE}-wal", f"{DATABASE}-shm"):
         (folder / name).unlink(missing_ok=True)
+    _remove_legacy(folder)
+    log.warning("%s: deleted the previous sweep's records (--overwrite)", folder)
+
+
+def _remove_legacy(folder: Path) -> None:
     legacy = folder / LEGACY_RECORDS
     if legacy.exists():
         for f in legacy.iterdir():
             f.unlink()
         legacy.rmdir()
-    log.warning("%s: deleted the previous sweep's records (--overwrite)", folder)
 
 
 def _differences(old: dict, new: dict) -> str:
