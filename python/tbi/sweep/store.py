@@ -298,7 +298,7 @@ class RecordStore:
                 n = count_records(folder)
                 raise StoreError(f"{folder} holds this sweep already ({n} records): use --resume to continue it, "
                                  "or --overwrite to start again")
-        elif overwrite or db.exists() or (folder / LEGACY_RECORDS).exists():
+        elif db.exists() or (folder / LEGACY_RECORDS).exists():
             # Records without a manifest are no sweep's: they cannot be trusted to belong here.
             if not overwrite:
                 raise StoreError(f"{folder} holds records but no {MANIFEST}; move the folder away or use --overwrite")
