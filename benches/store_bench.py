@@ -7,9 +7,11 @@ bridges × HSLM-A1..A10 × 144–447 km/h); each record is a TLM record of the b
 tbi.sweep.runner.record_of as a sweep builds it.
 
 - write: every record through RecordStore.write (one transaction each, as a sweep commits them);
-- resume: in a fresh process, what ``--resume`` does before computing (the N run ids of the
-  plan's keys, RecordStore.open with resume=True: manifest, config hash, listing of the stored
-  ids, and the missing runs), with the peak resident memory of that process; the store is
+- resume: in a fresh process, what ``--resume`` does before computing: the plan's N keys and
+  their run ids (a fresh start computes them too), then the store: RecordStore.open with
+  resume=True (manifest, config hash, listing of the stored ids) and the missing runs; wall and
+  CPU time (on a shared machine the wall time follows the load), and the peak resident memory
+  of that process; the store is
   complete, the worst case for the listing (the page cache holds the database, as after a
   kill on the same machine);
 - read: every record back (iter_records), what the tables and reports read at the end;
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import shutil
 import subprocess
@@ -70,18 +73,18 @@ def write(folder: Path, n: int) -> float:
 
 def resume(folder: Path, n: int) -> dict:
     """The resume, timed in this process (run as a child: its peak memory is the resume's)."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     keys = run_keys(n)
     ids = [k.run_id for k in keys]
-    t1 = time.perf_counter()
     manifest = {**MANIFEST, "n_runs": n, "run_ids_sha256": run_ids_digest(ids)}
+    t1, c1 = time.perf_counter(), time.process_time()
     with RecordStore.open(folder, manifest, ids, resume=True) as store:
         done = store.done()
         pending = [k for k in keys if k.run_id not in done]
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         stored = len(store)
     assert stored == n and not pending, (stored, len(pending))
-    return {"ids_s": t1 - t0, "open_s": t2 - t1, "total_s": t2 - t0,
+    return {"ids_s": t1 - t0, "open_s": t2 - t1, "total_s": t2 - t0, "ids_cpu_s": c1 - c0, "open_cpu_s": c2 - c1,
             "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 
@@ -117,17 +120,20 @@ def main() -> None:
     if args.resume_child:
         print(json.dumps(resume(Path(args.resume_child[0]), int(args.resume_child[1]))))
         return
+    load0 = f"{os.getloadavg()[0]:.1f}"
     root = Path(tempfile.mkdtemp(prefix="tbi-store-bench-", dir=args.dir))
     try:
         rows = [one(n, root) for n in args.n]
     finally:
         shutil.rmtree(root, ignore_errors=True)
-    print("| records | write [records/s] (total) | resume: run ids + open & list [s] | resume peak RSS [MB] "
-          "| read back [records/s] | disk [MB] (bytes/record) |")
-    print("| --- | --- | --- | --- | --- | --- |")
+    print(f"load average before/after: {load0} / {os.getloadavg()[0]:.1f} (2 cores)")
+    print("| records | write [records/s] (total) | resume wall [s] = keys & run ids + store | resume CPU [s] = "
+          "keys & run ids + store | resume peak RSS [MB] | read back [records/s] | disk [MB] (bytes/record) |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
     for r in rows:
         print(f"| {r['n']:,} | {r['write_rate']:.0f} ({r['write_s']:.0f} s) | {r['total_s']:.2f} = "
-              f"{r['ids_s']:.2f} + {r['open_s']:.2f} | {r['max_rss_mb']:.0f} | {r['read_rate']:.0f} | "
+              f"{r['ids_s']:.2f} + {r['open_s']:.2f} | {r['ids_cpu_s'] + r['open_cpu_s']:.2f} = "
+              f"{r['ids_cpu_s']:.2f} + {r['open_cpu_s']:.2f} | {r['max_rss_mb']:.0f} | {r['read_rate']:.0f} | "
               f"{r['bytes'] / 1e6:.0f} ({r['bytes'] / r['n']:.0f}) |")
 
 

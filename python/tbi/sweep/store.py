@@ -118,11 +118,7 @@ def holds_sweep(folder: str | os.PathLike) -> bool:
 
 def run_ids_digest(run_ids: Iterable[str]) -> str:
     """SHA-256 of the run ids in order (the manifest holds it instead of the ids themselves)."""
-    h = hashlib.sha256()
-    for r in run_ids:
-        h.update(r.encode())
-        h.update(b"\n")
-    return h.hexdigest()
+    return hashlib.sha256("".join(f"{r}\n" for r in run_ids).encode()).hexdigest()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -322,11 +318,11 @@ class RecordStore:
                 # A migration killed after its commit and the new manifest: the JSON files are
                 # copies of committed records.
                 _remove_legacy(folder)
-            done = set()
-            for (run_id,) in con.execute("SELECT run_id FROM records"):
-                if run_id not in wanted:
-                    raise StoreError(f"{db}: record {run_id!r} is of no run of this sweep")
-                done.add(run_id)
+            done = {run_id for (run_id,) in con.execute("SELECT run_id FROM records")}
+            strays = done - wanted
+            if strays:
+                raise StoreError(f"{db}: record {min(strays)!r} is of no run of this sweep"
+                                 + (f" (and {len(strays) - 1} more)" if len(strays) > 1 else ""))
             store._done = done
             return store
         except BaseException:
