@@ -36,10 +36,11 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
-from tbi.sweep.plan import RunKey
+from tbi.sweep.plan import RunKey, SweepPlan
 from tbi.sweep.runner import record_of
 from tbi.sweep.store import RecordStore, iter_records, run_ids_digest
 
@@ -50,12 +51,13 @@ MANIFEST = {"config_hash": "store-bench", "parts": {}, "title": "store benchmark
 
 
 def run_keys(n: int) -> list[RunKey]:
-    """The first ``n`` runs of bridges × 10 trains × 100 speeds, in plan order."""
-    keys = []
-    for i in range(n):
-        b, t, v = i // (TRAINS * SPEEDS), (i // SPEEDS) % TRAINS, i % SPEEDS
-        keys.append(RunKey(f"bridge-{b:04d}", t, f"HSLM-A{t + 1}", round(144.0 + 3.06 * v, 9), 0))
-    return keys
+    """The first ``n`` runs of bridges × 10 trains × 100 speeds, made by SweepPlan.runs() as a
+    sweep makes them (the jobs stand-ins: runs() reads only the names of their trains)."""
+    fleet = SimpleNamespace(trains=[SimpleNamespace(name=f"HSLM-A{t + 1}") for t in range(TRAINS)])
+    bridges = -(-n // (TRAINS * SPEEDS))
+    plan = SweepPlan(jobs={f"bridge-{b:04d}": fleet for b in range(bridges)},  # type: ignore[misc]
+                     speeds_kmh=[round(144.0 + 3.06 * v, 9) for v in range(SPEEDS)], realisations=1, model="tlm")
+    return plan.runs()[:n]
 
 
 def write(folder: Path, n: int) -> float:

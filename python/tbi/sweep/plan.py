@@ -3,10 +3,11 @@ config hash that ties a results folder to one sweep."""
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import re
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import lru_cache
 
 from .engine import TlmJob, feed
 from .vbi_job import VbiJob
@@ -22,11 +23,18 @@ class RunKey:
     speed_kmh: float
     realisation: int = 0
 
-    @cached_property
+    @property
     def run_id(self) -> str:
         """A file-safe id derived from the run's parameters only (never from when or where it
         ran): readable names, and a hash of the exact values so distinct runs never collide.
-        Computed once per key (a resume of 10⁶ runs looks each up several times)."""
+        Computed once per key (a resume of 10⁶ runs looks each up several times; kept in the
+        instance dict by hand: functools.cached_property takes a lock at every first access)."""
+        run_id = self.__dict__.get("_run_id")
+        if run_id is None:
+            run_id = self.__dict__["_run_id"] = self._make_run_id()
+        return run_id
+
+    def _make_run_id(self) -> str:
         exact_prefix, slugs = _names(self.bridge, self.train)
         speed_hex, speed_text = _speed(float(self.speed_kmh).hex())
         # = repr((bridge, train, speed hex, realisation)), its parts cached.
@@ -62,11 +70,18 @@ class SweepPlan:
 
     def runs(self) -> list[RunKey]:
         out = []
-        for name, job in self.jobs.items():
-            for i, t in enumerate(job.trains):
-                for v in self.speeds_kmh:
-                    for r in range(self.realisations):
-                        out.append(RunKey(name, i, t.name, float(v), r))
+        # 10⁶ keys would start the cyclic collector ~10³ times over objects without cycles.
+        collecting = gc.isenabled()
+        gc.disable()
+        try:
+            for name, job in self.jobs.items():
+                for i, t in enumerate(job.trains):
+                    for v in self.speeds_kmh:
+                        for r in range(self.realisations):
+                            out.append(RunKey(name, i, t.name, float(v), r))
+        finally:
+            if collecting:
+                gc.enable()
         return out
 
     def parts(self) -> dict[str, str]:
