@@ -8,8 +8,9 @@ Layout of a results folder::
 
 Why SQLite and not one file per run or Parquet (``benches/store_compare.py``): a commit is one
 append to the write-ahead log, not two fsyncs and a rename (≈ 30× the write rate on this
-machine), the stored run ids are listed in well under a second at 10⁶ runs, and a row can be
-committed alone, which Parquet cannot do without a file per row.
+machine), opening a store of 10⁶ runs and listing its ids takes ≈ 1.5 s of CPU
+(``benches/store_bench.py``), and a row can be committed alone, which Parquet cannot do without
+a file per row.
 
 Guarantees:
 
