@@ -3,9 +3,11 @@ config hash that ties a results folder to one sweep."""
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import re
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Sequence
 
 from .engine import TlmJob, TrainSpec, feed
@@ -25,10 +27,33 @@ class RunKey:
     @property
     def run_id(self) -> str:
         """A file-safe id derived from the run's parameters only (never from when or where it
-        ran): readable names, and a hash of the exact values so distinct runs never collide."""
-        exact = repr((self.bridge, self.train, float(self.speed_kmh).hex(), self.realisation))
+        ran): readable names, and a hash of the exact values so distinct runs never collide.
+        Computed once per key (a resume of 10⁶ runs looks each up several times; kept in the
+        instance dict by hand: functools.cached_property takes a lock at every first access)."""
+        run_id = self.__dict__.get("_run_id")
+        if run_id is None:
+            run_id = self.__dict__["_run_id"] = self._make_run_id()
+        return run_id
+
+    def _make_run_id(self) -> str:
+        exact_prefix, slugs = _names(self.bridge, self.train)
+        speed_hex, speed_text = _speed(float(self.speed_kmh).hex())
+        # = repr((bridge, train, speed hex, realisation)), its parts cached.
+        exact = f"{exact_prefix}{speed_hex}, {self.realisation!r})"
         tag = hashlib.sha256(exact.encode()).hexdigest()[:10]
-        return f"{_slug(self.bridge)}.{_slug(self.train)}.{self.speed_kmh:09.4f}kmh.r{self.realisation}.{tag}"
+        return f"{slugs}{speed_text}kmh.r{self.realisation}.{tag}"
+
+
+@lru_cache(maxsize=4096)
+def _names(bridge: str, train: str) -> tuple[str, str]:
+    """The (bridge, train) parts of a run id: of the hashed text and of the readable name."""
+    return f"({bridge!r}, {train!r}, ", f"{_slug(bridge)}.{_slug(train)}."
+
+
+@lru_cache(maxsize=4096)
+def _speed(speed_hex: str) -> tuple[str, str]:
+    """The speed parts of a run id (keyed by the exact value's hex, so -0.0 is not 0.0)."""
+    return repr(speed_hex), f"{float.fromhex(speed_hex):09.4f}"
 
 
 def _slug(text: str) -> str:
@@ -46,12 +71,19 @@ class SweepPlan:
 
     def runs(self) -> list[RunKey]:
         out = []
-        for name, job in self.jobs.items():
-            trains: Sequence[TrainSpec | VbiTrainSpec] = job.trains
-            for i, t in enumerate(trains):
-                for v in self.speeds_kmh:
-                    for r in range(self.realisations):
-                        out.append(RunKey(name, i, t.name, float(v), r))
+        # 10⁶ keys would start the cyclic collector ~10³ times over objects without cycles.
+        collecting = gc.isenabled()
+        gc.disable()
+        try:
+            for name, job in self.jobs.items():
+                trains: Sequence[TrainSpec | VbiTrainSpec] = job.trains
+                for i, t in enumerate(trains):
+                    for v in self.speeds_kmh:
+                        for r in range(self.realisations):
+                            out.append(RunKey(name, i, t.name, float(v), r))
+        finally:
+            if collecting:
+                gc.enable()
         return out
 
     def parts(self) -> dict[str, str]:
