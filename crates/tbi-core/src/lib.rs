@@ -25,6 +25,10 @@
 //! Units are SI (m, kg, s, N, rad); frequencies are Hz at the edges and rad/s inside.
 //! Axes: x along the track (the train runs towards +x), y transverse, z up.
 
+// Input-derived data never reaches an unwrap or expect: a malformed file must give an Error,
+// not a panic. Each remaining allow names the invariant (not from input) it relies on.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 pub mod coupling;
 pub mod error;
 pub mod integrate;

@@ -333,6 +333,8 @@ fn minimum_degree_order(s: &DMatrix<f64>) -> Vec<usize> {
     };
     let mut order = Vec::with_capacity(n);
     for _ in 0..n {
+        // Invariant of the loop, not of input: each of the n rounds removes one of n alive nodes.
+        #[allow(clippy::expect_used)]
         let pick = (0..n)
             .filter(|&i| alive[i / 64] & (1u64 << (i % 64)) != 0)
             .min_by_key(|&i| degree(&adj, &alive, i))

@@ -54,8 +54,10 @@ impl TrackSpectra {
         })
     }
 
+    // Invariant of the code, not of input: the families passed here are constants of this file
+    // and support every component, so `make` cannot fail.
+    #[allow(clippy::expect_used)]
     fn pair(make: fn(IrregularityComponent) -> Result<TrackPsd, IrregularityError>) -> Self {
-        // The families used here support both components, so `make` cannot fail.
         Self {
             vertical: make(IrregularityComponent::Vertical).expect("vertical PSD"),
             cross_level: Some(make(IrregularityComponent::CrossLevel).expect("cross-level PSD")),
@@ -63,6 +65,8 @@ impl TrackSpectra {
         }
     }
 
+    // As for `pair`: constant families that support the alignment component.
+    #[allow(clippy::expect_used)]
     fn triple(make: fn(IrregularityComponent) -> Result<TrackPsd, IrregularityError>) -> Self {
         Self {
             alignment: Some(make(IrregularityComponent::Alignment).expect("alignment PSD")),

@@ -45,14 +45,21 @@ impl OutputPoints {
         if set.kind == SetKind::Rail && set.node_ids.is_empty() {
             return Err(Error::invalid(format!("set {set_name}"), 0, "empty set"));
         }
+        // The reader requires uz, but the fields are public: a changed file gets an error.
         let uz = file
             .component_index(Component::Uz)
-            .expect("validated on read");
+            .ok_or_else(|| Error::invalid("components", "no uz", "the mode file has no uz"))?;
         let nm = file.n_modes();
         let mut shapes = Vec::with_capacity(set.node_ids.len() * nm);
         let mut labels = Vec::with_capacity(set.node_ids.len());
         for &id in &set.node_ids {
-            let node = file.node_index(id).expect("validated on read");
+            let node = file.node_index(id).ok_or_else(|| {
+                Error::invalid(
+                    format!("set {set_name}"),
+                    id,
+                    "node id is not in the mode file",
+                )
+            })?;
             labels.push(format!("{set_name}:{id}"));
             shapes.extend((0..nm).map(|m| file.value(m, node, uz)));
         }

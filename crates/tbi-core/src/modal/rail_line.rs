@@ -155,9 +155,10 @@ impl RailLine {
                 set.kind.name()
             )));
         }
+        // The reader requires uz, but the fields are public: a changed file gets an error.
         let uz = file
             .component_index(Component::Uz)
-            .expect("validated on read");
+            .ok_or_else(|| Error::invalid("components", "no uz", "the mode file has no uz"))?;
         let ry = if use_rotations {
             file.component_index(Component::Ry)
         } else {
@@ -168,7 +169,13 @@ impl RailLine {
         let mut values = Vec::with_capacity(set.node_ids.len() * nm);
         let mut slopes = ry.map(|_| Vec::with_capacity(set.node_ids.len() * nm));
         for (k, &id) in set.node_ids.iter().enumerate() {
-            let node = file.node_index(id).expect("validated on read");
+            let node = file.node_index(id).ok_or_else(|| {
+                Error::invalid(
+                    format!("set {set_name}"),
+                    id,
+                    "node id is not in the mode file",
+                )
+            })?;
             let xi = file.nodes[node].x;
             if let Some(&prev) = x.last() {
                 if xi <= prev {
@@ -331,6 +338,28 @@ fn finite_difference_slopes(x: &[f64], values: &[f64], nm: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::modal::OutputPoints;
+    use std::path::Path;
+
+    /// The fields of a mode file are public, so a set changed after reading may name a node
+    /// that is not there, or the uz column may be gone: an error, not a panic.
+    #[test]
+    fn a_mode_file_changed_after_reading_gives_errors() {
+        let text = "tbi-modes 1\nunits SI\nnodes 2\n1 0 0 0\n2 10 0 0\n\
+modes 1 components uz\n1 5.0 -\nshape 1\n1 0\n2 1\nset rail rail 2\n1 2\nend\n";
+        let mut file = ModeFile::parse(text, Path::new("t.modes")).unwrap();
+        assert!(RailLine::from_mode_file(&file, "rail", false).is_ok());
+        file.sets[0].node_ids.push(99);
+        let e = RailLine::from_mode_file(&file, "rail", false).unwrap_err();
+        assert!(e.to_string().contains("99"), "{e}");
+        let e = OutputPoints::from_mode_file(&file, "rail").unwrap_err();
+        assert!(e.to_string().contains("99"), "{e}");
+        file.components.clear();
+        let e = RailLine::from_mode_file(&file, "rail", false).unwrap_err();
+        assert!(e.to_string().contains("uz"), "{e}");
+        let e = OutputPoints::from_mode_file(&file, "rail").unwrap_err();
+        assert!(e.to_string().contains("uz"), "{e}");
+    }
 
     /// A cubic is reproduced exactly by Hermite interpolation with exact slopes.
     #[test]

@@ -216,6 +216,8 @@ impl RunKernel for VbiSweep<'_> {
                 }
             }
         }
+        // Invariant of the loop above, not of input: every planned index got Some(outcome).
+        #[allow(clippy::expect_used)]
         Some(
             out.into_iter()
                 .map(|r| r.expect("every run has an outcome"))

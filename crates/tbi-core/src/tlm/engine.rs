@@ -77,6 +77,8 @@ pub fn simulate_moving_loads(
     let steps = ModalStepCoefficients::new(bridge, opts.method, opts.dt);
     let mut forces = StepForces::new(bridge, train, track, speed, x0, opts.dt);
     let recorder = HistoryRecorder::new(outputs, opts.record_modal, n_steps);
+    // Invariant of the call, not of input: without a cancel flag the stepper never stops early.
+    #[allow(clippy::expect_used)]
     let histories = step_passage(&steps, &mut forces, n_steps, recorder, None)?
         .expect("a passage without a cancel flag runs to the end");
     Ok(Response::from_histories(
