@@ -103,8 +103,10 @@ pub fn irregularity_error(err: tbi_core::irregularity::IrregularityError) -> PyE
     Python::attach(|py| input_error(py, err.to_string()))
 }
 
-/// Runs `work` (holding the GIL) and turns a panic into `tbi.errors.SimulationError`, for
-/// constructors that build core objects from user input.
+/// Runs `work` (holding the GIL) and turns a panic into `tbi.errors.SimulationError`. The
+/// whole body of every `#[pyfunction]` and `#[pymethods]` entry is one `guarded(py, ...)` call,
+/// so no panic in argument handling, the core or the conversion of results reaches Python as a
+/// `PanicException` (tests/test_binding_guard.py checks every entry of the compiled module).
 pub fn guarded<T>(py: Python<'_>, work: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(work)) {
         Ok(result) => result,
@@ -154,15 +156,17 @@ pub fn run_detached<T: Send>(
 #[pyfunction]
 #[pyo3(name = "_panic_inside_guard")]
 fn panic_inside_guard(py: Python<'_>, detached: bool) -> PyResult<()> {
-    if detached {
-        run_detached(py, || -> Result<(), Error> {
-            panic!("deliberate panic (detached)")
-        })
-    } else {
-        guarded(py, || -> PyResult<()> {
-            panic!("deliberate panic (guarded)")
-        })
-    }
+    guarded(py, || {
+        if detached {
+            run_detached(py, || -> Result<(), Error> {
+                panic!("deliberate panic (detached)")
+            })
+        } else {
+            guarded(py, || -> PyResult<()> {
+                panic!("deliberate panic (guarded)")
+            })
+        }
+    })
 }
 
 /// Adds the test hook to the module.

@@ -6,48 +6,50 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tbi_core::modal::{ModalBridge, ModeFile, OutputPoints, RailLine};
 
-use crate::errors::{run_detached, to_py};
+use crate::errors::{guarded, run_detached, to_py};
 
 /// Reads a native mode file; returns its arrays in a dict (the Python side builds a ModeData).
 #[pyfunction]
 fn read_mode_file<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let file = run_detached(py, move || ModeFile::read(&path))?;
-    let (nn, nm, nc) = (file.n_nodes(), file.n_modes(), file.components.len());
-    let d = PyDict::new(py);
-    d.set_item(
-        "node_ids",
-        Array1::from_iter(file.nodes.iter().map(|n| n.id)).into_pyarray(py),
-    )?;
-    let coords: Vec<f64> = file.nodes.iter().flat_map(|n| [n.x, n.y, n.z]).collect();
-    d.set_item(
-        "coords",
-        Array2::from_shape_vec((nn, 3), coords)
-            .expect("shape")
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "frequencies_hz",
-        Array1::from(file.frequencies_hz.clone()).into_pyarray(py),
-    )?;
-    let damping: Vec<f64> = file.damping.iter().map(|z| z.unwrap_or(f64::NAN)).collect();
-    d.set_item("damping", Array1::from(damping).into_pyarray(py))?;
-    d.set_item(
-        "components",
-        file.components.iter().map(|c| c.name()).collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "shapes",
-        Array3::from_shape_vec((nm, nn, nc), file.shapes.clone())
-            .expect("shape")
-            .into_pyarray(py),
-    )?;
-    let sets: Vec<(String, &str, Vec<i64>)> = file
-        .sets
-        .iter()
-        .map(|s| (s.name.clone(), s.kind.name(), s.node_ids.clone()))
-        .collect();
-    d.set_item("sets", sets)?;
-    Ok(d)
+    guarded(py, || {
+        let file = run_detached(py, move || ModeFile::read(&path))?;
+        let (nn, nm, nc) = (file.n_nodes(), file.n_modes(), file.components.len());
+        let d = PyDict::new(py);
+        d.set_item(
+            "node_ids",
+            Array1::from_iter(file.nodes.iter().map(|n| n.id)).into_pyarray(py),
+        )?;
+        let coords: Vec<f64> = file.nodes.iter().flat_map(|n| [n.x, n.y, n.z]).collect();
+        d.set_item(
+            "coords",
+            Array2::from_shape_vec((nn, 3), coords)
+                .expect("shape")
+                .into_pyarray(py),
+        )?;
+        d.set_item(
+            "frequencies_hz",
+            Array1::from(file.frequencies_hz.clone()).into_pyarray(py),
+        )?;
+        let damping: Vec<f64> = file.damping.iter().map(|z| z.unwrap_or(f64::NAN)).collect();
+        d.set_item("damping", Array1::from(damping).into_pyarray(py))?;
+        d.set_item(
+            "components",
+            file.components.iter().map(|c| c.name()).collect::<Vec<_>>(),
+        )?;
+        d.set_item(
+            "shapes",
+            Array3::from_shape_vec((nm, nn, nc), file.shapes.clone())
+                .expect("shape")
+                .into_pyarray(py),
+        )?;
+        let sets: Vec<(String, &str, Vec<i64>)> = file
+            .sets
+            .iter()
+            .map(|s| (s.name.clone(), s.kind.name(), s.node_ids.clone()))
+            .collect();
+        d.set_item("sets", sets)?;
+        Ok(d)
+    })
 }
 
 /// Frequencies, damping and rail lines of a bridge, as the integrators see them.
@@ -94,56 +96,69 @@ impl PyModalBridge {
         damping: PyReadonlyArray1<f64>,
         rails: Vec<RailArrays<'_>>,
     ) -> PyResult<Self> {
-        let mut lines = Vec::with_capacity(rails.len());
-        for (name, x, values, slopes) in rails {
-            lines.push(rail_from_arrays(name, x, values, slopes)?.map_err(|e| to_py(py, e))?);
-        }
-        let inner = ModalBridge::new(
-            frequencies_hz.as_array().to_vec(),
-            damping.as_array().to_vec(),
-            lines,
-        )
-        .map_err(|e| to_py(py, e))?;
-        Ok(PyModalBridge { inner })
+        guarded(py, || {
+            let mut lines = Vec::with_capacity(rails.len());
+            for (name, x, values, slopes) in rails {
+                lines.push(rail_from_arrays(name, x, values, slopes)?.map_err(|e| to_py(py, e))?);
+            }
+            let inner = ModalBridge::new(
+                frequencies_hz.as_array().to_vec(),
+                damping.as_array().to_vec(),
+                lines,
+            )
+            .map_err(|e| to_py(py, e))?;
+            Ok(PyModalBridge { inner })
+        })
     }
 
     #[getter]
-    fn n_modes(&self) -> usize {
-        self.inner.n_modes()
+    fn n_modes(&self, py: Python<'_>) -> PyResult<usize> {
+        guarded(py, || Ok(self.inner.n_modes()))
     }
 
     #[getter]
-    fn frequencies_hz<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        Array1::from(self.inner.frequencies_hz().to_vec()).into_pyarray(py)
+    fn frequencies_hz<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        guarded(py, || {
+            Ok(Array1::from(self.inner.frequencies_hz().to_vec()).into_pyarray(py))
+        })
     }
 
     #[getter]
-    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        Array1::from(self.inner.damping().to_vec()).into_pyarray(py)
+    fn damping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        guarded(py, || {
+            Ok(Array1::from(self.inner.damping().to_vec()).into_pyarray(py))
+        })
     }
 
     #[getter]
-    fn rail_names(&self) -> Vec<String> {
-        self.inner
-            .rails()
-            .iter()
-            .map(|r| r.name().to_string())
-            .collect()
+    fn rail_names(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        guarded(py, || {
+            Ok(self
+                .inner
+                .rails()
+                .iter()
+                .map(|r| r.name().to_string())
+                .collect())
+        })
     }
 
     /// (x_start, x_end) of a rail line [m].
     fn rail_extent(&self, py: Python<'_>, rail: &str) -> PyResult<(f64, f64)> {
-        let i = self.inner.rail_index(rail).map_err(|e| to_py(py, e))?;
-        let r = &self.inner.rails()[i];
-        Ok((r.x_start(), r.x_end()))
+        guarded(py, || {
+            let i = self.inner.rail_index(rail).map_err(|e| to_py(py, e))?;
+            let r = &self.inner.rails()[i];
+            Ok((r.x_start(), r.x_end()))
+        })
     }
 
     fn with_damping(&self, py: Python<'_>, damping: PyReadonlyArray1<f64>) -> PyResult<Self> {
-        let inner = self
-            .inner
-            .with_damping(damping.as_array().to_vec())
-            .map_err(|e| to_py(py, e))?;
-        Ok(PyModalBridge { inner })
+        guarded(py, || {
+            let inner = self
+                .inner
+                .with_damping(damping.as_array().to_vec())
+                .map_err(|e| to_py(py, e))?;
+            Ok(PyModalBridge { inner })
+        })
     }
 
     fn with_frequencies(
@@ -151,16 +166,20 @@ impl PyModalBridge {
         py: Python<'_>,
         frequencies_hz: PyReadonlyArray1<f64>,
     ) -> PyResult<Self> {
-        let inner = self
-            .inner
-            .with_frequencies(frequencies_hz.as_array().to_vec())
-            .map_err(|e| to_py(py, e))?;
-        Ok(PyModalBridge { inner })
+        guarded(py, || {
+            let inner = self
+                .inner
+                .with_frequencies(frequencies_hz.as_array().to_vec())
+                .map_err(|e| to_py(py, e))?;
+            Ok(PyModalBridge { inner })
+        })
     }
 
     fn select_modes(&self, py: Python<'_>, modes: Vec<usize>) -> PyResult<Self> {
-        let inner = self.inner.select_modes(&modes).map_err(|e| to_py(py, e))?;
-        Ok(PyModalBridge { inner })
+        guarded(py, || {
+            let inner = self.inner.select_modes(&modes).map_err(|e| to_py(py, e))?;
+            Ok(PyModalBridge { inner })
+        })
     }
 
     /// Shapes ψ_j(x) (len(x), m) and slopes dψ_j/dx on a rail line; zero off the line.
@@ -170,20 +189,22 @@ impl PyModalBridge {
         rail: &str,
         x: PyReadonlyArray1<f64>,
     ) -> PyResult<ShapesAndSlopes<'py>> {
-        let i = self.inner.rail_index(rail).map_err(|e| to_py(py, e))?;
-        let r = &self.inner.rails()[i];
-        let xs = x.as_array();
-        let nm = r.n_modes();
-        let values: Vec<f64> = xs.iter().flat_map(|&x| r.shape_at(x)).collect();
-        let slopes: Vec<f64> = xs.iter().flat_map(|&x| r.slope_at(x)).collect();
-        Ok((
-            Array2::from_shape_vec((xs.len(), nm), values)
-                .expect("shape")
-                .into_pyarray(py),
-            Array2::from_shape_vec((xs.len(), nm), slopes)
-                .expect("shape")
-                .into_pyarray(py),
-        ))
+        guarded(py, || {
+            let i = self.inner.rail_index(rail).map_err(|e| to_py(py, e))?;
+            let r = &self.inner.rails()[i];
+            let xs = x.as_array();
+            let nm = r.n_modes();
+            let values: Vec<f64> = xs.iter().flat_map(|&x| r.shape_at(x)).collect();
+            let slopes: Vec<f64> = xs.iter().flat_map(|&x| r.slope_at(x)).collect();
+            Ok((
+                Array2::from_shape_vec((xs.len(), nm), values)
+                    .expect("shape")
+                    .into_pyarray(py),
+                Array2::from_shape_vec((xs.len(), nm), slopes)
+                    .expect("shape")
+                    .into_pyarray(py),
+            ))
+        })
     }
 }
 
@@ -197,29 +218,37 @@ pub struct PyOutputPoints {
 impl PyOutputPoints {
     #[new]
     fn new(py: Python<'_>, labels: Vec<String>, shapes: PyReadonlyArray2<f64>) -> PyResult<Self> {
-        let n_modes = shapes.as_array().ncols();
-        let data: Vec<f64> = shapes.as_array().iter().copied().collect();
-        let inner = OutputPoints::new(labels, data, n_modes).map_err(|e| to_py(py, e))?;
-        Ok(PyOutputPoints { inner })
+        guarded(py, || {
+            let n_modes = shapes.as_array().ncols();
+            let data: Vec<f64> = shapes.as_array().iter().copied().collect();
+            let inner = OutputPoints::new(labels, data, n_modes).map_err(|e| to_py(py, e))?;
+            Ok(PyOutputPoints { inner })
+        })
     }
 
     #[getter]
-    fn labels(&self) -> Vec<String> {
-        self.inner.labels().to_vec()
+    fn labels(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        guarded(py, || Ok(self.inner.labels().to_vec()))
     }
 
     /// (points, modes) vertical shape rows.
     #[getter]
-    fn shapes<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        let (np, nm) = (self.inner.len(), self.inner.n_modes());
-        Array2::from_shape_vec((np, nm), self.inner.shapes().to_vec())
-            .expect("shape")
-            .into_pyarray(py)
+    fn shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        guarded(py, || {
+            let (np, nm) = (self.inner.len(), self.inner.n_modes());
+            Ok(
+                Array2::from_shape_vec((np, nm), self.inner.shapes().to_vec())
+                    .expect("shape")
+                    .into_pyarray(py),
+            )
+        })
     }
 
     fn select_modes(&self, py: Python<'_>, modes: Vec<usize>) -> PyResult<Self> {
-        let inner = self.inner.select_modes(&modes).map_err(|e| to_py(py, e))?;
-        Ok(PyOutputPoints { inner })
+        guarded(py, || {
+            let inner = self.inner.select_modes(&modes).map_err(|e| to_py(py, e))?;
+            Ok(PyOutputPoints { inner })
+        })
     }
 }
 

@@ -9,7 +9,7 @@ use tbi_core::integrate::Method;
 use tbi_core::passage::{simulate_moving_loads, PassageOptions, Track};
 use tbi_core::train::AxleTrain;
 
-use crate::errors::{run_detached, to_py};
+use crate::errors::{guarded, run_detached, to_py};
 use crate::modal::{PyModalBridge, PyOutputPoints};
 
 fn method_from(name: &str, gamma: f64, beta: f64) -> PyResult<Method> {
@@ -46,54 +46,56 @@ fn simulate_moving_loads_py<'py>(
     record_modal: bool,
     x_start: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let b = &bridge.inner;
-    let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
-    let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
-    let train = AxleTrain::new(
-        train_name,
-        axle_positions.as_array().to_vec(),
-        axle_loads.as_array().to_vec(),
-    )
-    .map_err(|e| to_py(py, e))?;
-    let opts = PassageOptions::default()
-        .with_dt(dt)
-        .with_method(method_from(method, gamma, beta)?)
-        .with_tail_s(tail_s)
-        .with_record_modal(record_modal)
-        .with_x_start(x_start);
-    let track = Track {
-        left,
-        right,
-        left_share,
-    };
-    let out = &outputs.inner;
-    let resp = run_detached(py, || {
-        simulate_moving_loads(b, &train, track, speed, out, &opts)
-    })?;
+    guarded(py, || {
+        let b = &bridge.inner;
+        let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
+        let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
+        let train = AxleTrain::new(
+            train_name,
+            axle_positions.as_array().to_vec(),
+            axle_loads.as_array().to_vec(),
+        )
+        .map_err(|e| to_py(py, e))?;
+        let opts = PassageOptions::default()
+            .with_dt(dt)
+            .with_method(method_from(method, gamma, beta)?)
+            .with_tail_s(tail_s)
+            .with_record_modal(record_modal)
+            .with_x_start(x_start);
+        let track = Track {
+            left,
+            right,
+            left_share,
+        };
+        let out = &outputs.inner;
+        let resp = run_detached(py, || {
+            simulate_moving_loads(b, &train, track, speed, out, &opts)
+        })?;
 
-    let (nt, np) = (resp.n_steps, resp.n_points());
-    let d = PyDict::new(py);
-    let to2 = |v: Vec<f64>, cols: usize| Array2::from_shape_vec((nt, cols), v).expect("shape");
-    d.set_item("dt", resp.dt)?;
-    d.set_item("n_steps", nt)?;
-    d.set_item("t_exit", resp.t_exit)?;
-    d.set_item("labels", resp.labels.clone())?;
-    d.set_item("displacement", to2(resp.displacement, np).into_pyarray(py))?;
-    d.set_item("velocity", to2(resp.velocity, np).into_pyarray(py))?;
-    d.set_item("acceleration", to2(resp.acceleration, np).into_pyarray(py))?;
-    if let Some(m) = resp.modal {
-        let nm = m.n_modes;
-        d.set_item("q", to2(m.q, nm).into_pyarray(py))?;
-        d.set_item("qd", to2(m.qd, nm).into_pyarray(py))?;
-        d.set_item("qdd", to2(m.qdd, nm).into_pyarray(py))?;
-    }
-    let warnings: Vec<(&str, String)> = resp
-        .warnings
-        .iter()
-        .map(|w| (w.code, w.message.clone()))
-        .collect();
-    d.set_item("warnings", warnings)?;
-    Ok(d)
+        let (nt, np) = (resp.n_steps, resp.n_points());
+        let d = PyDict::new(py);
+        let to2 = |v: Vec<f64>, cols: usize| Array2::from_shape_vec((nt, cols), v).expect("shape");
+        d.set_item("dt", resp.dt)?;
+        d.set_item("n_steps", nt)?;
+        d.set_item("t_exit", resp.t_exit)?;
+        d.set_item("labels", resp.labels.clone())?;
+        d.set_item("displacement", to2(resp.displacement, np).into_pyarray(py))?;
+        d.set_item("velocity", to2(resp.velocity, np).into_pyarray(py))?;
+        d.set_item("acceleration", to2(resp.acceleration, np).into_pyarray(py))?;
+        if let Some(m) = resp.modal {
+            let nm = m.n_modes;
+            d.set_item("q", to2(m.q, nm).into_pyarray(py))?;
+            d.set_item("qd", to2(m.qd, nm).into_pyarray(py))?;
+            d.set_item("qdd", to2(m.qdd, nm).into_pyarray(py))?;
+        }
+        let warnings: Vec<(&str, String)> = resp
+            .warnings
+            .iter()
+            .map(|w| (w.code, w.message.clone()))
+            .collect();
+        d.set_item("warnings", warnings)?;
+        Ok(d)
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

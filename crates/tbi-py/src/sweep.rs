@@ -26,7 +26,7 @@ use tbi_core::sweep::{
 };
 use tbi_core::train::AxleTrain;
 
-use crate::errors::{run_detached, to_py};
+use crate::errors::{guarded, run_detached, to_py};
 use crate::irregularity::PyIrregularityProfile;
 use crate::modal::{PyModalBridge, PyOutputPoints};
 use crate::vbi::PyVbiTrain;
@@ -250,40 +250,42 @@ fn sweep_moving_loads<'py>(
     n_threads: Option<usize>,
     on_record: Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let fleet = trains
-        .into_iter()
-        .map(|t| train_on_track(py, bridge, t))
-        .collect::<PyResult<Vec<_>>>()?;
-    let opts = PassageOptions::default()
-        .with_dt(dt)
-        .with_method(method_from(method, gamma, beta)?)
-        .with_tail_s(tail_s)
-        .with_record_modal(false)
-        .with_x_start(x_start);
-    let filter = lowpass_from(py, lowpass_sos)?;
-    let specs: Vec<RunSpec> = runs
-        .iter()
-        .map(|&(train, speed)| RunSpec {
-            train,
-            speed,
-            realisation: 0,
-        })
-        .collect();
-    let b = &bridge.inner;
-    let out = &outputs.inner;
-    let kernel =
-        MovingLoadSweep::new(b, out, &fleet, &opts, filter.as_ref()).map_err(|e| to_py(py, e))?;
+    guarded(py, || {
+        let fleet = trains
+            .into_iter()
+            .map(|t| train_on_track(py, bridge, t))
+            .collect::<PyResult<Vec<_>>>()?;
+        let opts = PassageOptions::default()
+            .with_dt(dt)
+            .with_method(method_from(method, gamma, beta)?)
+            .with_tail_s(tail_s)
+            .with_record_modal(false)
+            .with_x_start(x_start);
+        let filter = lowpass_from(py, lowpass_sos)?;
+        let specs: Vec<RunSpec> = runs
+            .iter()
+            .map(|&(train, speed)| RunSpec {
+                train,
+                speed,
+                realisation: 0,
+            })
+            .collect();
+        let b = &bridge.inner;
+        let out = &outputs.inner;
+        let kernel = MovingLoadSweep::new(b, out, &fleet, &opts, filter.as_ref())
+            .map_err(|e| to_py(py, e))?;
 
-    let completed = drive(py, &kernel, &specs, n_threads, &on_record)?;
-    let d = PyDict::new(py);
-    d.set_item("completed", completed)?;
-    let warnings: Vec<(&str, String)> = kernel
-        .warnings()
-        .iter()
-        .map(|w| (w.code, w.message.clone()))
-        .collect();
-    d.set_item("warnings", warnings)?;
-    Ok(d)
+        let completed = drive(py, &kernel, &specs, n_threads, &on_record)?;
+        let d = PyDict::new(py);
+        d.set_item("completed", completed)?;
+        let warnings: Vec<(&str, String)> = kernel
+            .warnings()
+            .iter()
+            .map(|w| (w.code, w.message.clone()))
+            .collect();
+        d.set_item("warnings", warnings)?;
+        Ok(d)
+    })
 }
 
 /// Runs a batch of VBI passages (multibody trains, one irregularity profile per realisation);
@@ -317,44 +319,46 @@ fn sweep_vbi<'py>(
     on_record: Bound<'py, PyAny>,
     car_body_series: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let b = &bridge.inner;
-    let track = Track::new(
-        b.rail_index(left_rail).map_err(|e| to_py(py, e))?,
-        b.rail_index(right_rail).map_err(|e| to_py(py, e))?,
-    );
-    let fleet: Vec<_> = trains.iter().map(|t| t.inner.clone()).collect();
-    let profiles: Vec<_> = profiles.iter().map(|p| p.inner.clone()).collect();
-    let opts = VbiOptions::default()
-        .with_dt(dt)
-        .with_gamma(gamma)
-        .with_beta(beta)
-        .with_tail_s(tail_s)
-        .with_x_start(x_start)
-        .with_half_gauge(half_gauge);
-    let filter = lowpass_from(py, lowpass_sos)?;
-    let specs: Vec<RunSpec> = runs
-        .iter()
-        .map(|&(train, speed, realisation)| RunSpec {
-            train,
-            speed,
-            realisation,
-        })
-        .collect();
-    let kernel = VbiSweep::new(
-        b,
-        &outputs.inner,
-        &fleet,
-        &profiles,
-        track,
-        &opts,
-        filter.as_ref(),
-    )
-    .map_err(|e| to_py(py, e))?
-    .with_car_body_series(car_body_series);
-    let completed = drive(py, &kernel, &specs, n_threads, &on_record)?;
-    let d = PyDict::new(py);
-    d.set_item("completed", completed)?;
-    Ok(d)
+    guarded(py, || {
+        let b = &bridge.inner;
+        let track = Track::new(
+            b.rail_index(left_rail).map_err(|e| to_py(py, e))?,
+            b.rail_index(right_rail).map_err(|e| to_py(py, e))?,
+        );
+        let fleet: Vec<_> = trains.iter().map(|t| t.inner.clone()).collect();
+        let profiles: Vec<_> = profiles.iter().map(|p| p.inner.clone()).collect();
+        let opts = VbiOptions::default()
+            .with_dt(dt)
+            .with_gamma(gamma)
+            .with_beta(beta)
+            .with_tail_s(tail_s)
+            .with_x_start(x_start)
+            .with_half_gauge(half_gauge);
+        let filter = lowpass_from(py, lowpass_sos)?;
+        let specs: Vec<RunSpec> = runs
+            .iter()
+            .map(|&(train, speed, realisation)| RunSpec {
+                train,
+                speed,
+                realisation,
+            })
+            .collect();
+        let kernel = VbiSweep::new(
+            b,
+            &outputs.inner,
+            &fleet,
+            &profiles,
+            track,
+            &opts,
+            filter.as_ref(),
+        )
+        .map_err(|e| to_py(py, e))?
+        .with_car_body_series(car_body_series);
+        let completed = drive(py, &kernel, &specs, n_threads, &on_record)?;
+        let d = PyDict::new(py);
+        d.set_item("completed", completed)?;
+        Ok(d)
+    })
 }
 
 /// Peak quasi-static deflection per output point of one train stepped by `dx` [m] (for the
@@ -369,10 +373,12 @@ fn quasi_static_peaks_py<'py>(
     dx: f64,
     x_start: Option<f64>,
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-    let t = train_on_track(py, bridge, train)?;
-    let (b, out) = (&bridge.inner, &outputs.inner);
-    let peaks = run_detached(py, || quasi_static_peaks(b, out, &t, dx, x_start))?;
-    Ok(Array1::from(peaks).into_pyarray(py))
+    guarded(py, || {
+        let t = train_on_track(py, bridge, train)?;
+        let (b, out) = (&bridge.inner, &outputs.inner);
+        let peaks = run_detached(py, || quasi_static_peaks(b, out, &t, dx, x_start))?;
+        Ok(Array1::from(peaks).into_pyarray(py))
+    })
 }
 
 /// Zero-phase filtering of the columns of `x` (n_samples, n_channels) by second-order sections
@@ -383,16 +389,18 @@ fn sos_filtfilt<'py>(
     sos: PyReadonlyArray2<'py, f64>,
     x: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-    let filter = lowpass_from(py, Some(sos))?.expect("sections given");
-    let a = x.as_array();
-    let (n, nc) = (a.nrows(), a.ncols());
-    let mut data: Vec<f64> = a.iter().copied().collect();
-    filter
-        .filtfilt_rows(&mut data, nc)
-        .map_err(|e| to_py(py, e))?;
-    Ok(numpy::ndarray::Array2::from_shape_vec((n, nc), data)
-        .expect("shape")
-        .into_pyarray(py))
+    guarded(py, || {
+        let filter = lowpass_from(py, Some(sos))?.expect("sections given");
+        let a = x.as_array();
+        let (n, nc) = (a.nrows(), a.ncols());
+        let mut data: Vec<f64> = a.iter().copied().collect();
+        filter
+            .filtfilt_rows(&mut data, nc)
+            .map_err(|e| to_py(py, e))?;
+        Ok(numpy::ndarray::Array2::from_shape_vec((n, nc), data)
+            .expect("shape")
+            .into_pyarray(py))
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

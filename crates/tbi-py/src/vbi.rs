@@ -93,12 +93,14 @@ fn to_numpy2<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>
 impl PyVbiTrain {
     /// Names of the shipped VBI trains, in catalogue order.
     #[staticmethod]
-    fn catalogue_names() -> PyResult<Vec<String>> {
-        Ok(catalogue()
-            .map_err(vehicle_error)?
-            .iter()
-            .map(|t| t.name().to_string())
-            .collect())
+    fn catalogue_names(py: Python<'_>) -> PyResult<Vec<String>> {
+        guarded(py, || {
+            Ok(catalogue()
+                .map_err(vehicle_error)?
+                .iter()
+                .map(|t| t.name().to_string())
+                .collect())
+        })
     }
 
     /// A shipped train by name (case-insensitive) or by catalogue index.
@@ -138,20 +140,20 @@ impl PyVbiTrain {
         labels: Vec<String>,
         car_bodies: Vec<usize>,
     ) -> PyResult<Self> {
-        let m = VehicleMatrices {
-            mass_v: matrix(&mass_v),
-            damping_v: matrix(&damping_v),
-            stiffness_v: matrix(&stiffness_v),
-            damping_vw: matrix(&damping_vw),
-            stiffness_vw: matrix(&stiffness_vw),
-            mass_w: matrix(&mass_w),
-            damping_w: matrix(&damping_w),
-            stiffness_w: matrix(&stiffness_w),
-            gravity_v: DVector::from_column_slice(&gravity_v.as_array().to_vec()),
-            gravity_w: DVector::from_column_slice(&gravity_w.as_array().to_vec()),
-        };
-        let d = axle_distances_m.as_array().to_vec();
         guarded(py, || {
+            let m = VehicleMatrices {
+                mass_v: matrix(&mass_v),
+                damping_v: matrix(&damping_v),
+                stiffness_v: matrix(&stiffness_v),
+                damping_vw: matrix(&damping_vw),
+                stiffness_vw: matrix(&stiffness_vw),
+                mass_w: matrix(&mass_w),
+                damping_w: matrix(&damping_w),
+                stiffness_w: matrix(&stiffness_w),
+                gravity_v: DVector::from_column_slice(&gravity_v.as_array().to_vec()),
+                gravity_w: DVector::from_column_slice(&gravity_w.as_array().to_vec()),
+            };
+            let d = axle_distances_m.as_array().to_vec();
             Ok(Self::wrap(
                 VbiTrain::from_matrices(name, m, &d, labels, &car_bodies).map_err(vehicle_error)?,
             ))
@@ -159,20 +161,24 @@ impl PyVbiTrain {
     }
 
     #[getter]
-    fn name(&self) -> String {
-        self.inner.name().to_string()
+    fn name(&self, py: Python<'_>) -> PyResult<String> {
+        guarded(py, || Ok(self.inner.name().to_string()))
     }
 
     /// Axle distances behind the train's front reference point [m].
     #[getter]
-    fn axle_distances_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.axle_distances_from_front()).into_pyarray(py)
+    fn axle_distances_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guarded(py, || {
+            Ok(Array1::from(self.inner.axle_distances_from_front()).into_pyarray(py))
+        })
     }
 
     /// Static axle loads on rigid, level rails [N].
     #[getter]
-    fn static_axle_loads_n<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.static_axle_loads()).into_pyarray(py)
+    fn static_axle_loads_n<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guarded(py, || {
+            Ok(Array1::from(self.inner.static_axle_loads()).into_pyarray(py))
+        })
     }
 
     /// (n_wheelsets, 2) static wheel loads (right, left) [N] for contact points ∓half_gauge.
@@ -182,118 +188,132 @@ impl PyVbiTrain {
         py: Python<'py>,
         half_gauge: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        if !(half_gauge.is_finite() && half_gauge > 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "half_gauge = {half_gauge}: must be finite and positive [m]"
-            )));
-        }
-        let w = self.inner.static_wheel_loads(half_gauge);
-        Ok(
-            Array2::from_shape_fn((w.len(), 2), |(k, s)| if s == 0 { w[k].0 } else { w[k].1 })
-                .into_pyarray(py),
-        )
+        guarded(py, || {
+            if !(half_gauge.is_finite() && half_gauge > 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "half_gauge = {half_gauge}: must be finite and positive [m]"
+                )));
+            }
+            let w = self.inner.static_wheel_loads(half_gauge);
+            Ok(
+                Array2::from_shape_fn((w.len(), 2), |(k, s)| if s == 0 { w[k].0 } else { w[k].1 })
+                    .into_pyarray(py),
+            )
+        })
     }
 
     #[getter]
-    fn n_vehicle_dofs(&self) -> usize {
-        self.inner.n_vehicle_dofs()
+    fn n_vehicle_dofs(&self, py: Python<'_>) -> PyResult<usize> {
+        guarded(py, || Ok(self.inner.n_vehicle_dofs()))
     }
 
     #[getter]
-    fn n_wheelset_dofs(&self) -> usize {
-        self.inner.n_wheelset_dofs()
+    fn n_wheelset_dofs(&self, py: Python<'_>) -> PyResult<usize> {
+        guarded(py, || Ok(self.inner.n_wheelset_dofs()))
     }
 
     #[getter]
-    fn n_wheelsets(&self) -> usize {
-        self.inner.n_wheelsets()
+    fn n_wheelsets(&self, py: Python<'_>) -> PyResult<usize> {
+        guarded(py, || Ok(self.inner.n_wheelsets()))
     }
 
     /// Highest natural frequency on rigid track [Hz].
     #[getter]
-    fn max_frequency_hz(&self) -> f64 {
-        self.inner.max_frequency_hz()
+    fn max_frequency_hz(&self, py: Python<'_>) -> PyResult<f64> {
+        guarded(py, || Ok(self.inner.max_frequency_hz()))
     }
 
     /// Labels of all bodies (vehicle bodies in x_v order, then wheelsets).
     #[getter]
-    fn body_labels(&self) -> Vec<String> {
-        self.inner.body_labels()
+    fn body_labels(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        guarded(py, || Ok(self.inner.body_labels()))
     }
 
     /// Labels of the car bodies, front to rear.
     #[getter]
-    fn car_body_labels(&self) -> Vec<String> {
-        let map = self.inner.dof_map();
-        self.inner
-            .car_bodies()
-            .into_iter()
-            .map(|b| map.bodies[b].label.clone())
-            .collect()
+    fn car_body_labels(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        guarded(py, || {
+            let map = self.inner.dof_map();
+            Ok(self
+                .inner
+                .car_bodies()
+                .into_iter()
+                .map(|b| map.bodies[b].label.clone())
+                .collect())
+        })
     }
 
     /// Labels of the wheelsets, front to rear.
     #[getter]
-    fn wheelset_labels(&self) -> Vec<String> {
-        let map = self.inner.dof_map();
-        map.wheelsets
-            .iter()
-            .map(|w| map.bodies[w.body].label.clone())
-            .collect()
+    fn wheelset_labels(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        guarded(py, || {
+            let map = self.inner.dof_map();
+            Ok(map
+                .wheelsets
+                .iter()
+                .map(|w| map.bodies[w.body].label.clone())
+                .collect())
+        })
     }
 
     /// One label per x_v DOF, e.g. `A3.body:pitch`.
     #[getter]
-    fn dof_labels(&self) -> Vec<String> {
-        let map = self.inner.dof_map();
-        map.dofs[..map.n_vehicle_dofs]
-            .iter()
-            .map(|d| {
-                let kind = match d.kind {
-                    DofKind::Bounce => "z",
-                    DofKind::Roll => "roll",
-                    DofKind::Pitch => "pitch",
-                };
-                format!("{}:{kind}", map.bodies[d.body].label)
-            })
-            .collect()
+    fn dof_labels(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        guarded(py, || {
+            let map = self.inner.dof_map();
+            Ok(map.dofs[..map.n_vehicle_dofs]
+                .iter()
+                .map(|d| {
+                    let kind = match d.kind {
+                        DofKind::Bounce => "z",
+                        DofKind::Roll => "roll",
+                        DofKind::Pitch => "pitch",
+                    };
+                    format!("{}:{kind}", map.bodies[d.body].label)
+                })
+                .collect())
+        })
     }
 
     /// The blocks of seed 002 Eq. 5 as arrays (M_v, C_v, K_v, C_vw, K_vw, M_w, C_w, K_w, P_v, P_w).
     fn matrices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let m = self.inner.matrices();
-        let d = PyDict::new(py);
-        for (k, v) in [
-            ("mass_v", &m.mass_v),
-            ("damping_v", &m.damping_v),
-            ("stiffness_v", &m.stiffness_v),
-            ("damping_vw", &m.damping_vw),
-            ("stiffness_vw", &m.stiffness_vw),
-            ("mass_w", &m.mass_w),
-            ("damping_w", &m.damping_w),
-            ("stiffness_w", &m.stiffness_w),
-        ] {
-            d.set_item(k, to_numpy2(py, v))?;
-        }
-        d.set_item(
-            "gravity_v",
-            Array1::from(m.gravity_v.as_slice().to_vec()).into_pyarray(py),
-        )?;
-        d.set_item(
-            "gravity_w",
-            Array1::from(m.gravity_w.as_slice().to_vec()).into_pyarray(py),
-        )?;
-        Ok(d)
+        guarded(py, || {
+            let m = self.inner.matrices();
+            let d = PyDict::new(py);
+            for (k, v) in [
+                ("mass_v", &m.mass_v),
+                ("damping_v", &m.damping_v),
+                ("stiffness_v", &m.stiffness_v),
+                ("damping_vw", &m.damping_vw),
+                ("stiffness_vw", &m.stiffness_vw),
+                ("mass_w", &m.mass_w),
+                ("damping_w", &m.damping_w),
+                ("stiffness_w", &m.stiffness_w),
+            ] {
+                d.set_item(k, to_numpy2(py, v))?;
+            }
+            d.set_item(
+                "gravity_v",
+                Array1::from(m.gravity_v.as_slice().to_vec()).into_pyarray(py),
+            )?;
+            d.set_item(
+                "gravity_w",
+                Array1::from(m.gravity_w.as_slice().to_vec()).into_pyarray(py),
+            )?;
+            Ok(d)
+        })
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "VbiTrain('{}', {} wheelsets, {} + {} DOFs)",
-            self.inner.name(),
-            self.inner.n_wheelsets(),
-            self.inner.n_vehicle_dofs(),
-            self.inner.n_wheelset_dofs()
-        )
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        guarded(py, || {
+            Ok(format!(
+                "VbiTrain('{}', {} wheelsets, {} + {} DOFs)",
+                self.inner.name(),
+                self.inner.n_wheelsets(),
+                self.inner.n_vehicle_dofs(),
+                self.inner.n_wheelset_dofs()
+            ))
+        })
     }
 }
 
@@ -320,89 +340,91 @@ fn simulate_vbi_py<'py>(
     record_vehicle: bool,
     irregularity: Option<&PyIrregularityProfile>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let b = &bridge.inner;
-    let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
-    let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
-    let opts = VbiOptions::default()
-        .with_dt(dt)
-        .with_gamma(gamma)
-        .with_beta(beta)
-        .with_tail_s(tail_s)
-        .with_x_start(x_start)
-        .with_half_gauge(half_gauge)
-        .with_record_modal(record_modal)
-        .with_record_vehicle(record_vehicle);
-    let profile: Arc<IrregularityProfile> = irregularity
-        .map(|p| p.inner.clone())
-        .unwrap_or_else(|| Arc::new(IrregularityProfile::zero()));
-    let (t, out) = (train.inner.clone(), &outputs.inner);
-    let r = run_detached(py, || {
-        simulate_vbi(b, &t, Track::new(left, right), speed, out, &profile, &opts)
-    })?;
+    guarded(py, || {
+        let b = &bridge.inner;
+        let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
+        let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
+        let opts = VbiOptions::default()
+            .with_dt(dt)
+            .with_gamma(gamma)
+            .with_beta(beta)
+            .with_tail_s(tail_s)
+            .with_x_start(x_start)
+            .with_half_gauge(half_gauge)
+            .with_record_modal(record_modal)
+            .with_record_vehicle(record_vehicle);
+        let profile: Arc<IrregularityProfile> = irregularity
+            .map(|p| p.inner.clone())
+            .unwrap_or_else(|| Arc::new(IrregularityProfile::zero()));
+        let (t, out) = (train.inner.clone(), &outputs.inner);
+        let r = run_detached(py, || {
+            simulate_vbi(b, &t, Track::new(left, right), speed, out, &profile, &opts)
+        })?;
 
-    let (nt, np) = (r.n_steps(), r.bridge.n_points());
-    let n_ws = r.n_wheelsets();
-    let to2 = |v: Vec<f64>, cols: usize| Array2::from_shape_vec((nt, cols), v).expect("shape");
-    let d = PyDict::new(py);
-    d.set_item("dt", r.bridge.dt)?;
-    d.set_item("n_steps", nt)?;
-    d.set_item("t_exit", r.bridge.t_exit)?;
-    d.set_item("labels", r.bridge.labels.clone())?;
-    d.set_item(
-        "displacement",
-        to2(r.bridge.displacement, np).into_pyarray(py),
-    )?;
-    d.set_item("velocity", to2(r.bridge.velocity, np).into_pyarray(py))?;
-    d.set_item(
-        "acceleration",
-        to2(r.bridge.acceleration, np).into_pyarray(py),
-    )?;
-    if let Some(m) = r.bridge.modal {
-        let nm = m.n_modes;
-        d.set_item("q", to2(m.q, nm).into_pyarray(py))?;
-        d.set_item("qd", to2(m.qd, nm).into_pyarray(py))?;
-        d.set_item("qdd", to2(m.qdd, nm).into_pyarray(py))?;
-    }
-    if let Some(v) = r.vehicle {
-        let n = v.n_dofs;
+        let (nt, np) = (r.n_steps(), r.bridge.n_points());
+        let n_ws = r.n_wheelsets();
+        let to2 = |v: Vec<f64>, cols: usize| Array2::from_shape_vec((nt, cols), v).expect("shape");
+        let d = PyDict::new(py);
+        d.set_item("dt", r.bridge.dt)?;
+        d.set_item("n_steps", nt)?;
+        d.set_item("t_exit", r.bridge.t_exit)?;
+        d.set_item("labels", r.bridge.labels.clone())?;
         d.set_item(
-            "vehicle_displacement",
-            to2(v.displacement, n).into_pyarray(py),
+            "displacement",
+            to2(r.bridge.displacement, np).into_pyarray(py),
         )?;
-        d.set_item("vehicle_velocity", to2(v.velocity, n).into_pyarray(py))?;
+        d.set_item("velocity", to2(r.bridge.velocity, np).into_pyarray(py))?;
         d.set_item(
-            "vehicle_acceleration",
-            to2(v.acceleration, n).into_pyarray(py),
+            "acceleration",
+            to2(r.bridge.acceleration, np).into_pyarray(py),
         )?;
-    }
-    let nb = r.car_body_labels.len();
-    d.set_item("car_body_labels", r.car_body_labels)?;
-    d.set_item(
-        "car_body_acceleration",
-        to2(r.car_body_acceleration, nb).into_pyarray(py),
-    )?;
-    d.set_item("wheelset_labels", r.wheelset_labels)?;
-    d.set_item(
-        "wheel_forces",
-        Array3::from_shape_vec((nt, n_ws, 2), r.wheel_forces)
-            .expect("shape")
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "static_wheel_loads",
-        Array2::from_shape_vec((n_ws, 2), r.static_wheel_loads)
-            .expect("shape")
-            .into_pyarray(py),
-    )?;
-    d.set_item("irregularity_seed", r.irregularity_seed)?;
-    let warnings: Vec<(&str, String)> = r
-        .bridge
-        .warnings
-        .iter()
-        .map(|w| (w.code, w.message.clone()))
-        .collect();
-    d.set_item("warnings", warnings)?;
-    Ok(d)
+        if let Some(m) = r.bridge.modal {
+            let nm = m.n_modes;
+            d.set_item("q", to2(m.q, nm).into_pyarray(py))?;
+            d.set_item("qd", to2(m.qd, nm).into_pyarray(py))?;
+            d.set_item("qdd", to2(m.qdd, nm).into_pyarray(py))?;
+        }
+        if let Some(v) = r.vehicle {
+            let n = v.n_dofs;
+            d.set_item(
+                "vehicle_displacement",
+                to2(v.displacement, n).into_pyarray(py),
+            )?;
+            d.set_item("vehicle_velocity", to2(v.velocity, n).into_pyarray(py))?;
+            d.set_item(
+                "vehicle_acceleration",
+                to2(v.acceleration, n).into_pyarray(py),
+            )?;
+        }
+        let nb = r.car_body_labels.len();
+        d.set_item("car_body_labels", r.car_body_labels)?;
+        d.set_item(
+            "car_body_acceleration",
+            to2(r.car_body_acceleration, nb).into_pyarray(py),
+        )?;
+        d.set_item("wheelset_labels", r.wheelset_labels)?;
+        d.set_item(
+            "wheel_forces",
+            Array3::from_shape_vec((nt, n_ws, 2), r.wheel_forces)
+                .expect("shape")
+                .into_pyarray(py),
+        )?;
+        d.set_item(
+            "static_wheel_loads",
+            Array2::from_shape_vec((n_ws, 2), r.static_wheel_loads)
+                .expect("shape")
+                .into_pyarray(py),
+        )?;
+        d.set_item("irregularity_seed", r.irregularity_seed)?;
+        let warnings: Vec<(&str, String)> = r
+            .bridge
+            .warnings
+            .iter()
+            .map(|w| (w.code, w.message.clone()))
+            .collect();
+        d.set_item("warnings", warnings)?;
+        Ok(d)
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
