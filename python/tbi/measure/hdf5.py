@@ -45,6 +45,17 @@ def _h5py():
 # first read in a forked child that is killed if it does not finish in time.
 METADATA_TIMEOUT_S = 1.0
 
+# The largest passage data set read into memory (float64 after conversion): 2 GiB, e.g. 100
+# sensors at 1 kHz for 45 min. Larger archives are refused before any data is read.
+MAX_DATA_BYTES = 2 * 1024**3
+# deflate expands at most ~1032:1; a data set claiming more than this many times the bytes it
+# stores is corrupt, whatever its filters.
+MAX_EXPANSION = 1100
+# Reading one chunk costs a B-tree look-up (~20 µs on a loaded 2-core machine): a data set cut
+# into more chunks than this is refused, so that no read takes more than ~0.5 s of look-ups (a
+# damaged chunk shape of (1, 1) would otherwise take minutes).
+MAX_CHUNKS = 20_000
+
 
 def _read_all_attributes(path: Path) -> None:
     h5py = _h5py()
@@ -52,6 +63,9 @@ def _read_all_attributes(path: Path) -> None:
         def visit(_name, node):
             for key in node.attrs:
                 node.attrs[key]
+            if isinstance(node, h5py.Dataset):
+                # Shape, type, chunks and filters: the header fields _check_data_size reads.
+                node.shape, node.dtype, node.chunks, node.compression
         for key in fh.attrs:
             fh.attrs[key]
         fh.visititems(visit)
@@ -104,20 +118,30 @@ def read_hdf5(path: str | Path, ids: Iterable[str] | None = None) -> list[Passag
         fh = h5py.File(path, "r")
     except OSError as e:
         raise InputError(f"not an HDF5 file ({e})", file=str(path)) from None
-    with fh:
-        fmt = _text(fh.attrs.get("format", ""))
-        if fmt != FORMAT:
-            raise InputError(f"format attribute {fmt!r}, expected {FORMAT!r}", file=str(path), field="/.format")
-        if "passages" not in fh:
-            raise InputError("no /passages group", file=str(path), field="/passages")
-        group = fh["passages"]
-        names = list(group.keys()) if ids is None else list(ids)
-        out = []
-        for name in names:
-            if name not in group:
-                raise InputError(f"no passage {name!r} (has {', '.join(group.keys())})", file=str(path),
-                                 field=f"/passages/{name}")
-            out.append(_read_one(path, group[name], name))
+    try:
+        with fh:
+            return _read_archive(path, fh, ids)
+    except InputError:
+        raise
+    except (OSError, RuntimeError, KeyError, ValueError, TypeError, UnicodeDecodeError) as e:
+        # libhdf5 reports damaged headers, heaps and B-trees as any of these.
+        raise InputError(f"corrupt HDF5 file ({type(e).__name__}: {e})", file=str(path)) from None
+
+
+def _read_archive(path: Path, fh, ids: Iterable[str] | None) -> list[Passage]:
+    fmt = _text(fh.attrs.get("format", ""))
+    if fmt != FORMAT:
+        raise InputError(f"format attribute {fmt!r}, expected {FORMAT!r}", file=str(path), field="/.format")
+    if "passages" not in fh:
+        raise InputError("no /passages group", file=str(path), field="/passages")
+    group = fh["passages"]
+    names = list(group.keys()) if ids is None else list(ids)
+    out = []
+    for name in names:
+        if name not in group:
+            raise InputError(f"no passage {name!r} (has {', '.join(group.keys())})", file=str(path),
+                             field=f"/passages/{name}")
+        out.append(_read_one(path, group[name], name))
     return out
 
 
@@ -174,11 +198,12 @@ def _read_one(path: Path, g, name: str) -> Passage:
     if "data" not in g:
         raise InputError("missing data set", file=str(path), field=f"{g.name}/data")
     ds = g["data"]
-    raw = np.asarray(ds[()], dtype=float)
     order = [_text(s) for s in ds.attrs.get("sensors", [])]
-    if raw.ndim != 2 or raw.shape[1] != len(order):
-        raise InputError(f"data shape {raw.shape} does not match {len(order)} sensor ids", file=str(path),
-                         field=ds.name)
+    _check_data_size(path, ds, len(order))
+    try:
+        raw = np.asarray(ds[()], dtype=float)
+    except (OSError, ValueError, TypeError) as e:
+        raise InputError(f"cannot read the data set ({e})", file=str(path), field=ds.name) from None
     sensors, factors = [], []
     for sid in order:
         if (reason := unsafe_name_reason(sid)) is not None:
@@ -208,6 +233,33 @@ def _read_one(path: Path, g, name: str) -> Passage:
                        source=f"{path}:{g.name}", extra=extra)
     except ValueError as e:
         raise InputError(str(e), file=str(path), field=g.name) from None
+
+
+def _check_data_size(path: Path, ds, n_sensors: int) -> None:
+    """Refuses a data set whose shape, type or storage cannot be a passage, before reading it."""
+    shape = tuple(int(n) for n in ds.shape)
+    if len(shape) != 2 or shape[1] != n_sensors:
+        raise InputError(f"data shape {shape} does not match {n_sensors} sensor ids", file=str(path), field=ds.name)
+    if ds.dtype.kind not in "fiu":
+        raise InputError(f"data type {ds.dtype} is not numeric", file=str(path), field=ds.name)
+    n_values = shape[0] * shape[1]
+    wanted = n_values * 8
+    if wanted > MAX_DATA_BYTES:
+        raise InputError(f"data shape {shape} needs {wanted / 1024**3:.3g} GiB, more than the "
+                         f"{MAX_DATA_BYTES / 1024**3:g} GiB limit", file=str(path), field=ds.name)
+    if ds.chunks is not None and n_values:
+        n_chunks = 1
+        for n, c in zip(shape, ds.chunks):
+            n_chunks *= -(-n // max(int(c), 1))
+        if n_chunks > MAX_CHUNKS:
+            raise InputError(f"data shape {shape} in chunks of {tuple(ds.chunks)} is {n_chunks} chunks, more than "
+                             f"{MAX_CHUNKS} (re-chunk it, e.g. h5repack -l CHUNK=4096x{shape[1]})",
+                             file=str(path), field=ds.name)
+    # After the chunk count: the stored size is the sum over the chunk index.
+    stored = ds.id.get_storage_size()
+    if n_values and ds.dtype.itemsize * n_values > MAX_EXPANSION * max(stored, 1):
+        raise InputError(f"data shape {shape} claims {ds.dtype.itemsize * n_values} bytes but the file stores "
+                         f"{stored}: corrupt data set", file=str(path), field=ds.name)
 
 
 def write_hdf5(path: str | Path, passages: Iterable[Passage], *, overwrite: bool = False) -> Path:
