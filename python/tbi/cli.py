@@ -65,7 +65,8 @@ def cmd_run(args) -> int:
     single = n_runs == 1
     if single or sc.histories:
         files["history"] = out / "history.npz"
-    _refuse_overwrite(list(files.values()), args.overwrite)
+    # A sweep's folder, finished or not: its manifest and records are not tbi run's to mix with.
+    _refuse_overwrite([*files.values(), out / "manifest.json"], args.overwrite)
     out.mkdir(parents=True, exist_ok=True)
 
     log = logging.getLogger("tbi")

@@ -65,7 +65,7 @@ def _read_all_attributes(path: Path) -> None:
                 node.attrs[key]
             if isinstance(node, h5py.Dataset):
                 # Shape, type, chunks and filters: the header fields _check_data_size reads.
-                node.shape, node.dtype, node.chunks, node.compression
+                _ = (node.shape, node.dtype, node.chunks, node.compression)
         for key in fh.attrs:
             fh.attrs[key]
         fh.visititems(visit)

@@ -23,10 +23,26 @@ from .config import SweepConfig, load_sweep_config
 from .engine import TlmJob, run_runs, static_peaks
 from .plan import RunKey, SweepPlan
 from .result import SpeedSweep, realisation_statistics
-from .store import MemoryStore, RecordStore
+from .store import MANIFEST, MemoryStore, RecordStore, StoreError
 from .vbi_job import VbiJob
 
 log = logging.getLogger(__name__)
+
+# The files of `tbi run` (cli.cmd_run) and of a sweep's report (report.write_reports) that both
+# commands write at the top of a results folder. A folder holding any of them without a sweep's
+# manifest holds another command's results.
+RESULT_FILES = ("summary.json", "max_response.csv", "envelope.png", "history.npz", "verdicts.csv",
+                "verdicts.json", "report.md")
+
+
+def refuse_other_results(out: Path, *, overwrite: bool) -> None:
+    """Refuses to start a sweep in ``out`` when it holds results that are not a sweep's."""
+    if overwrite or (out / MANIFEST).exists():
+        return
+    found = [name for name in RESULT_FILES if (out / name).exists()]
+    if found:
+        raise StoreError(f"{out} holds results that are not a sweep's ({', '.join(found)}; e.g. of tbi run): "
+                         "choose another results folder, or --overwrite to write over them")
 
 
 @dataclass
@@ -145,6 +161,7 @@ def run_sweep(config: SweepConfig | str | os.PathLike, out: str | os.PathLike | 
         manifest = {"config_hash": plan.config_hash(), "parts": plan.parts(), "title": cfg.title,
                     "config_file": str(cfg.path), "tbi_version": __version__, "model": cfg.model,
                     "n_runs": len(keys), "run_ids": [k.run_id for k in keys]}
+        refuse_other_results(out, overwrite=overwrite)
         out.mkdir(parents=True, exist_ok=True)
         records: RecordStore | MemoryStore = RecordStore.open(out, manifest, resume=resume, overwrite=overwrite)
     else:
