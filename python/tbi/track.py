@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from ._files.text import decode_utf8
 from .errors import InputError
 
 #: Spectrum names an :class:`Irregularity` accepts.
@@ -178,7 +179,7 @@ def read_profile_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, n
         that does not increase: the message names the file, the line and the column.
     """
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
+    text = decode_utf8(path.read_bytes(), file=str(path))
     rows: list[tuple[int, list[str]]] = []
     for number, line in enumerate(text.splitlines(), start=1):
         content = line.split("#", 1)[0].strip()

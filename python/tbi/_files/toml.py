@@ -18,6 +18,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from .text import decode_utf8
+
 import tomli_w
 
 from ..errors import InputError
@@ -97,12 +99,7 @@ class TomlFile:
             raw = Path(path).read_bytes()
         except OSError as exc:
             raise error_type(f"cannot read the file ({exc.strerror or exc})", file=file) from None
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise error_type(f"not UTF-8 text (byte {exc.start})", file=file,
-                             line=raw[:exc.start].count(b"\n") + 1) from None
-        self._parse(text, file, error_type)
+        self._parse(decode_utf8(raw, file=file, error_type=error_type), file, error_type)
 
     @classmethod
     def from_text(cls, text: str, *, file: str = "<string>",

@@ -56,15 +56,18 @@ def read(path: str | os.PathLike, *, format: str = "auto", **options) -> ModeDat
         if path.suffix.lower() in _NATIVE_SUFFIXES:
             fmt = "tbi"
         else:
-            raise ValueError(f"{path}: cannot tell the format from the suffix {path.suffix!r}; "
-                             "pass format='tbi'|'ansys'|'abaqus'|'calculix'|'uff'|'rst'")
+            raise ModeFileError(f"cannot tell the format from the suffix {path.suffix!r}; "
+                                "pass format='tbi'|'ansys'|'abaqus'|'calculix'|'uff'|'rst'", file=str(path),
+                                field="format")
     if fmt == "tbi":
         if options:
-            raise ValueError(f"native mode files take no import options, got {sorted(options)}")
+            raise ModeFileError(f"native mode files take no import options, got {sorted(options)}", file=str(path),
+                                field="format")
         return read_modes(path)
     readers = _importers()
     if fmt not in readers:
-        raise ValueError(f"format: {format!r}, expected 'auto', 'tbi' or one of {sorted(readers)}")
+        raise ModeFileError(f"{format!r}, expected 'auto', 'tbi' or one of {sorted(readers)}", file=str(path),
+                            field="format")
     reader = readers[fmt]
     missing = _missing_options(reader, options)
     if missing:

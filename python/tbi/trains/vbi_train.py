@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import _core
+from .._files.text import decode_utf8
+from ..errors import TrainFileError
 from .data_files import read_data_file
 
 #: The shipped VBI data files, by TLM catalogue name.
@@ -182,7 +184,8 @@ def vbi_catalogue_train(name: str) -> VbiTrain:
 def load_vbi_train(path: str | os.PathLike, *, name: str | None = None) -> VbiTrain:
     """A VBI train file (the layout of ``data/vbi/*.toml``, docs/vbi-matrices.md §5)."""
     path = Path(path)
-    return VbiTrain.from_toml(path.read_text(encoding="utf-8"), file=str(path), name=name)
+    text = decode_utf8(path.read_bytes(), file=str(path), error_type=TrainFileError)
+    return VbiTrain.from_toml(text, file=str(path), name=name)
 
 
 def shipped_vbi_file(filename: str) -> str:

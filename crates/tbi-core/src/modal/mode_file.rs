@@ -66,9 +66,19 @@ impl ModeFile {
     /// Reads and validates a native mode file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let raw = std::fs::read(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
+        })?;
+        let text = String::from_utf8(raw).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let line = 1 + e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count();
+            Error::Parse {
+                file: path.to_path_buf(),
+                line,
+                field: "text".into(),
+                reason: format!("not UTF-8 text (byte {at})"),
+            }
         })?;
         Self::parse(&text, path)
     }
@@ -676,6 +686,24 @@ shape 2\n1 0 -2\n2 0 2\n3 0 -2\nset rail rail 3\n1 2\n3\nset mid points 1\n2\nen
         );
         let e = error_of(&GOOD.replace("tbi-modes 1", "tbi-modes 2"));
         assert!(e.contains("line 1") && e.contains("version"), "{e}");
+    }
+
+    #[test]
+    fn a_file_that_is_not_utf8_names_the_line_and_byte() {
+        let path = std::env::temp_dir().join(format!("tbi-not-utf8-{}.modes", std::process::id()));
+        let mut raw = GOOD.as_bytes().to_vec();
+        let at = GOOD.find("nodes").unwrap();
+        raw[at] = 0x80;
+        std::fs::write(&path, &raw).unwrap();
+        let e = ModeFile::read(&path).unwrap_err();
+        std::fs::remove_file(&path).unwrap();
+        match e {
+            Error::Parse { line, reason, .. } => {
+                assert_eq!(line, 3);
+                assert!(reason.contains(&format!("byte {at}")), "{reason}");
+            }
+            other => panic!("expected a parse error, got {other}"),
+        }
     }
 
     #[test]
