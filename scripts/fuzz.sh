@@ -45,9 +45,12 @@ if ! nice cargo +nightly fuzz build -O >"$logs/build.log" 2>&1; then
   cat "$logs/build.log" >&2
   exit 1
 fi
-# Limits of one input: 1 s, 1 GiB per allocation, 2 GiB resident.
-limits=(-timeout=1 -malloc_limit_mb=1024 -rss_limit_mb=2048)
 for t in "${targets[@]}"; do
+  # Limits of one input: 1 s, 1 GiB per allocation, 2 GiB resident. A spectral profile may
+  # legitimately sum up to SpectralProfileOptions::MAX_TERMS cosine terms: 10 s for it.
+  timeout=1
+  [ "$t" = spectral_profile ] && timeout=10
+  limits=(-timeout="$timeout" -malloc_limit_mb=1024 -rss_limit_mb=2048)
   mkdir -p "fuzz/corpus/$t" "fuzz/regressions/$t"
   # The found cases first: each must now end in Ok or Err.
   if [ -n "$(ls -A "fuzz/regressions/$t")" ]; then

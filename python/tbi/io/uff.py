@@ -151,7 +151,8 @@ def read_uff(path: str | Path, *, units: str | UnitSystem,
                                     line=line, field="node_nums")
             if cs != comps:
                 raise ModeFileError(f"mode {n} has data characteristic {len(cs)} DOF, mode "
-                                    f"{mode_numbers[0]} {len(comps)}", file=file, line=line + 7,
+                                    f"{mode_numbers[0]} {len(comps)}", file=file,
+                                    line=None if line is None else line + 7,
                                     field="data_ch")
             order = {int(v): i for i, v in enumerate(nodes)}
             vals = vals[[order[int(v)] for v in first_nodes]]
@@ -314,7 +315,7 @@ def _nodes_2411(dset: dict, file: str, line: int | None) -> tuple[np.ndarray, np
         cs = np.asarray(dset[key], dtype=float)
         if np.any(cs != 0):
             k = int(np.nonzero(cs != 0)[0][0])
-            raise ModeFileError(f"node {ids[k]} uses coordinate system {int(cs[k])}; only the global "
+            raise ModeFileError(f"node {ids[k]} uses coordinate system {cs[k]:g}; only the global "
                                 "system (0) is supported", file=file,
                                 line=None if line is None else line + 2 + 2 * k, field=key)
     bad = np.nonzero(~np.all(np.isfinite(xyz), axis=1))[0]

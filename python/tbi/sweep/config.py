@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import fnmatch
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -44,6 +45,19 @@ KNOWN = {
 MODELS = ("tlm", "vbi")
 #: The scenario spellings of the irregularity, in [track].
 TRACK_IRREGULARITY_KEYS = ("irregularity", "seed", "band_m", "profile")
+
+# A speed range longer than this is a typo (1e6 speeds of one train are hours of runs).
+MAX_SPEEDS = 100_000
+
+
+def _finite_number(v) -> bool:
+    """An int or float (not a bool) that is finite as a float (TOML integers can exceed it)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:
+        return False
 
 
 @dataclass
@@ -175,7 +189,7 @@ class _Reader:
         if key not in doc:
             return default
         v = doc[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+        if not _finite_number(v):
             raise self.error(f"must be a finite number, got {v!r}", table, key)
         if positive and v <= 0:
             raise self.error(f"must be positive, got {v!r}", table, key)
@@ -467,7 +481,7 @@ def _speeds(r: _Reader, speeds: dict) -> np.ndarray:
         if not isinstance(vals, list) or not vals:
             raise r.error("must be a non-empty list of speeds [km/h]", "speeds", "values_kmh")
         for i, v in enumerate(vals):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (np.isfinite(v) and v > 0):
+            if not (_finite_number(v) and v > 0):
                 raise r.error(f"speed #{i + 1} must be a positive number [km/h], got {v!r}", "speeds", "values_kmh")
         out = np.array(vals, dtype=float)
     elif {"start_kmh", "stop_kmh", "step_kmh"} <= speeds.keys():
@@ -477,6 +491,9 @@ def _speeds(r: _Reader, speeds: dict) -> np.ndarray:
         if b < a:
             raise r.error(f"stop_kmh = {b} is below start_kmh = {a}", "speeds", "stop_kmh")
         n = int(np.floor((b - a) / s + 1e-9)) + 1
+        if n > MAX_SPEEDS:
+            raise r.error(f"{n} speeds from {a:g} to {b:g} km/h by {s:g}: more than the limit of {MAX_SPEEDS}",
+                          "speeds", "step_kmh")
         out = np.round(a + s * np.arange(n), 9)
     else:
         raise r.error("give values_kmh = [...] or start_kmh, stop_kmh and step_kmh", "speeds", None)

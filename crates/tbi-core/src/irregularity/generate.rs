@@ -129,6 +129,13 @@ impl SpectralProfileOptions {
     /// Upper limit on the grid size, to turn an absurd request into an error, not an
     /// out-of-memory abort (2·10⁷ nodes ≈ 1 GB for two rails and alignment).
     pub const MAX_GRID_NODES: usize = 20_000_000;
+    /// Upper limit on N: 10⁶ harmonics (ΔΩ of 10⁻⁶ rad/m, a repetition length of thousands of
+    /// km) is far beyond any need, and keeps the phases of each component at 8 MB.
+    pub const MAX_HARMONICS: usize = 1_000_000;
+    /// Upper limit on N × grid nodes, the number of cosine terms summed per component
+    /// (4·10⁸: a 100 km profile on the default grid with the default N). Generation time grows
+    /// with it, a few seconds at the limit, so more is refused rather than run for minutes.
+    pub const MAX_TERMS: f64 = 4e8;
 
     /// Options over `[x_start, x_end]` with the given seed and all defaults.
     pub fn new(x_start: f64, x_end: f64, seed: u64) -> Self {
@@ -158,6 +165,13 @@ impl SpectralProfileOptions {
                 name: "harmonics",
                 value: 0.0,
                 reason: "need at least one harmonic".to_string(),
+            });
+        }
+        if self.harmonics > Self::MAX_HARMONICS {
+            return Err(IrregularityError::InvalidParameter {
+                name: "harmonics",
+                value: self.harmonics as f64,
+                reason: format!("exceeds the limit of {} harmonics", Self::MAX_HARMONICS),
             });
         }
         require_positive("grid_spacing", self.grid_spacing)?;
@@ -198,7 +212,21 @@ impl SpectralProfileOptions {
                 ),
             });
         }
-        Ok((intervals as usize + 1).max(2))
+        let nodes = (intervals as usize + 1).max(2);
+        let terms = nodes as f64 * self.harmonics as f64;
+        if terms > Self::MAX_TERMS {
+            return Err(IrregularityError::InvalidParameter {
+                name: "harmonics",
+                value: self.harmonics as f64,
+                reason: format!(
+                    "{} harmonics on {nodes} grid nodes are {terms:.3e} terms to sum, more than \
+                     the limit of {:.0e}: use fewer harmonics or a coarser grid_spacing",
+                    self.harmonics,
+                    Self::MAX_TERMS
+                ),
+            });
+        }
+        Ok(nodes)
     }
 }
 
@@ -242,7 +270,9 @@ fn series(
 /// # Errors
 /// `InvalidParameter` for a non-finite or empty x-range, N = 0, a grid spacing ≤ 0 or
 /// coarser than a quarter of the shortest wavelength, a range longer than the repetition
-/// length 2π/ΔΩ, or a grid of more than [`SpectralProfileOptions::MAX_GRID_NODES`] nodes;
+/// length 2π/ΔΩ, a grid of more than [`SpectralProfileOptions::MAX_GRID_NODES`] nodes, more
+/// than [`SpectralProfileOptions::MAX_HARMONICS`] harmonics or more than
+/// [`SpectralProfileOptions::MAX_TERMS`] harmonics × nodes;
 /// `ComponentMismatch` if a spectrum sits in the wrong slot of `spectra`.
 pub fn spectral_profile(
     spectra: &TrackSpectra,
@@ -411,4 +441,36 @@ pub fn measured_profile(
         samples.z_left.to_vec(),
         samples.alignment.map(<[f64]>::to_vec),
     ))
+}
+
+#[cfg(test)]
+mod limit_tests {
+    use super::*;
+
+    fn error_of(opts: &SpectralProfileOptions) -> String {
+        spectral_profile(&TrackSpectra::german_low(), opts)
+            .unwrap_err()
+            .to_string()
+    }
+
+    /// Found by fuzzing: `usize::MAX` harmonics overflowed the phase vector's capacity (a
+    /// panic), and large counts aborted on allocation.
+    #[test]
+    fn absurd_harmonic_counts_are_refused_before_allocating() {
+        let mut opts = SpectralProfileOptions::new(0.0, 100.0, 1);
+        for n in [usize::MAX, SpectralProfileOptions::MAX_HARMONICS + 1] {
+            opts.harmonics = n;
+            let e = error_of(&opts);
+            assert!(e.contains("harmonics") && e.contains("limit"), "{e}");
+        }
+    }
+
+    #[test]
+    fn harmonics_times_nodes_beyond_the_limit_is_refused_with_the_count() {
+        // 10⁶ harmonics on 40 001 nodes: 4·10¹⁰ terms.
+        let mut opts = SpectralProfileOptions::new(0.0, 10_000.0, 1);
+        opts.harmonics = SpectralProfileOptions::MAX_HARMONICS;
+        let e = error_of(&opts);
+        assert!(e.contains("4.000e10 terms") && e.contains("coarser"), "{e}");
+    }
 }
