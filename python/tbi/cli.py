@@ -118,6 +118,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
     from .simulate import simulate
     from .sweep.runner import make_plan, run_sweep
+    from .sweep.store import SWEEP_FILES
     from .sweep.vbi_job import VbiJob
 
     sc = load_scenario(args.scenario)
@@ -143,7 +144,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         files["plot"] = out / "envelope.png"
         if single:
             files["history plot"] = out / "history.png"
-    _refuse_overwrite(list(files.values()), args.overwrite)
+    # A sweep's folder, finished or not: its manifest and records are not tbi run's to mix with.
+    _refuse_overwrite([*files.values(), *(out / name for name in SWEEP_FILES)], args.overwrite)
 
     log = logging.getLogger("tbi")
     log.info("%s: %s", sc.title, bridge)

@@ -23,10 +23,26 @@ from .config import SweepConfig, load_sweep_config
 from .engine import TlmJob, TrainSpec, run_runs, static_peaks
 from .plan import RunKey, SweepPlan
 from .result import SpeedSweep, realisation_statistics
-from .store import MemoryStore, RecordStore, run_ids_digest
+from .store import MemoryStore, RecordStore, StoreError, holds_sweep, run_ids_digest
 from .vbi_job import VbiJob, VbiTrainSpec
 
 log = logging.getLogger(__name__)
+
+# The files of `tbi run` (cli.cmd_run) and of a sweep's report (report.write_reports) that both
+# commands write at the top of a results folder. A folder holding any of them without a sweep's
+# manifest holds another command's results.
+RESULT_FILES = ("summary.json", "max_response.csv", "envelope.png", "history.npz", "verdicts.csv",
+                "verdicts.json", "report.md")
+
+
+def refuse_other_results(out: Path, *, overwrite: bool) -> None:
+    """Refuses to start a sweep in ``out`` when it holds results that are not a sweep's."""
+    if overwrite or holds_sweep(out):
+        return
+    found = [name for name in RESULT_FILES if (out / name).exists()]
+    if found:
+        raise StoreError(f"{out} holds results that are not a sweep's ({', '.join(found)}; e.g. of tbi run): "
+                         "choose another results folder, or --overwrite to write over them")
 
 
 @dataclass
@@ -123,6 +139,7 @@ def run_sweep(config: SweepConfig | str | os.PathLike, out: str | os.PathLike | 
         manifest = {"config_hash": plan.config_hash(), "parts": plan.parts(), "title": cfg.title,
                     "config_file": str(cfg.path), "tbi_version": __version__, "model": cfg.model,
                     "n_runs": len(keys), "run_ids_sha256": run_ids_digest(run_ids)}
+        refuse_other_results(out, overwrite=overwrite)
         records: RecordStore | MemoryStore = RecordStore.open(out, manifest, run_ids, resume=resume,
                                                               overwrite=overwrite)
     else:

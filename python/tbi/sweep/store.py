@@ -70,6 +70,8 @@ DATABASE = "records.sqlite"
 LOCK = "records.lock"
 #: The folder of one JSON file per record of manifest format 1.
 LEGACY_RECORDS = "records"
+#: What a folder holding a sweep's results has (any of them).
+SWEEP_FILES = (MANIFEST, DATABASE, LEGACY_RECORDS)
 _TMP_PREFIX = ".tmp-"
 FORMAT_VERSION = 2
 BUSY_TIMEOUT_S = 10.0
@@ -114,7 +116,7 @@ def holds_sweep(folder: str | os.PathLike) -> bool:
     """Whether ``folder`` holds the results of a ``tbi sweep`` (a manifest, a records database
     or a folder of JSON records): what a command writing elsewhere must not replace silently."""
     folder = Path(folder)
-    return any((folder / name).exists() for name in (MANIFEST, DATABASE, LEGACY_RECORDS))
+    return any((folder / name).exists() for name in SWEEP_FILES)
 
 
 def run_ids_digest(run_ids: Iterable[str]) -> str:
