@@ -46,12 +46,12 @@ def test_vbi_records_equal_single_passages(setup):
                                record_modal=False, record_vehicle=False, irregularity=profiles[real])
         acc, disp, n_steps, t_exit, body, unloading, min_force, series = got[i]
         assert series is None  # the car-body history only when asked for (car_body_series=True)
-        assert n_steps == r["n_steps"]
-        np.testing.assert_allclose(acc, np.abs(r["acceleration"]).max(axis=0), rtol=1e-9, atol=0)
-        np.testing.assert_allclose(disp, np.abs(r["displacement"]).max(axis=0), rtol=1e-9, atol=0)
-        np.testing.assert_allclose(body, np.abs(r["car_body_acceleration"]).max(axis=0), rtol=2e-6, atol=0)
-        p0 = np.asarray(r["static_wheel_loads"]).ravel()
-        forces = np.asarray(r["wheel_forces"]).reshape(r["n_steps"], -1)
+        assert n_steps == r.bridge.n_steps
+        np.testing.assert_allclose(acc, np.abs(r.bridge.acceleration).max(axis=0), rtol=1e-9, atol=0)
+        np.testing.assert_allclose(disp, np.abs(r.bridge.displacement).max(axis=0), rtol=1e-9, atol=0)
+        np.testing.assert_allclose(body, np.abs(r.car_body_acceleration).max(axis=0), rtol=2e-6, atol=0)
+        p0 = np.asarray(r.static_wheel_loads).ravel()
+        forces = np.asarray(r.wheel_forces).reshape(r.bridge.n_steps, -1)
         np.testing.assert_allclose(unloading, ((p0 - forces) / p0).max(axis=0), rtol=2e-6, atol=0)
         np.testing.assert_allclose(min_force, forces.min(axis=0), rtol=2e-6, atol=0)
     # The realisations differ: irregularities change the vehicle response.
@@ -82,8 +82,8 @@ def test_vbi_car_body_series_on_request(setup):
                            speed=250.0 / 3.6, dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0, x_start=None,
                            half_gauge=0.7175, record_modal=False, record_vehicle=False, irregularity=profiles[1])
     series = full[0][7]
-    ref = np.asarray(r["car_body_acceleration"])
-    assert series.shape == ref.shape == (r["n_steps"], len(r["car_body_labels"]))
+    ref = np.asarray(r.car_body_acceleration)
+    assert series.shape == ref.shape == (r.bridge.n_steps, len(r.car_body_labels))
     assert np.abs(series - ref).max(axis=0).max() <= 2e-6 * np.abs(ref).max(axis=0).min()
     for a, b in zip(lean[0][:7], full[0][:7]):
         np.testing.assert_array_equal(a, b)

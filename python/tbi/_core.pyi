@@ -8,7 +8,7 @@ import numpy.typing as npt
 
 # The compiled classes are final: PyO3 pyclasses without `subclass`.
 
-__all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints",
+__all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "PassageOutput", "VbiOutput",
            "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi",
            "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain",
            "simulate_vbi", "_panic_inside_guard",
@@ -49,10 +49,76 @@ class OutputPoints:
 # gamma, beta (Newmark, here and below): gamma >= 1/2, beta > 0; beta < (gamma + 1/2)^2 / 4
 # (e.g. Fox-Goodwin 1/12) only if dt <= 0.9 / (Omega_max sqrt(gamma/2 - beta)) for a bound
 # Omega_max [rad/s] on the highest frequency (bridge modes; VBI: coupled bound), else ValueError.
+@final
+class PassageOutput:
+    """The bridge response of one passage at the output points (moving loads or VBI)."""
+    @property
+    def dt(self) -> float:
+        """Time step [s]."""
+    @property
+    def n_steps(self) -> int:
+        """Number of recorded steps, t = 0, dt, ..."""
+    @property
+    def t_exit(self) -> float:
+        """Time at which the last axle leaves the bridge [s]."""
+    @property
+    def labels(self) -> list[str]:
+        """One label per output point."""
+    @property
+    def displacement(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_points) vertical displacement [m]."""
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_points) vertical velocity [m/s]."""
+    @property
+    def acceleration(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_points) vertical acceleration [m/s²], unfiltered."""
+    @property
+    def q(self) -> npt.NDArray[np.float64] | None:
+        """(n_steps, n_modes) modal coordinates, or None when not recorded."""
+    @property
+    def qd(self) -> npt.NDArray[np.float64] | None:
+        """(n_steps, n_modes) modal velocities, or None when not recorded."""
+    @property
+    def qdd(self) -> npt.NDArray[np.float64] | None:
+        """(n_steps, n_modes) modal accelerations, or None when not recorded."""
+    @property
+    def warnings(self) -> list[tuple[str, str]]:
+        """Code-rule warnings as (code, message)."""
+
+@final
+class VbiOutput:
+    """One VBI passage: the bridge response and the vehicle's."""
+    @property
+    def bridge(self) -> PassageOutput: ...
+    @property
+    def car_body_labels(self) -> list[str]: ...
+    @property
+    def car_body_acceleration(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_car_bodies) vertical acceleration of each car body's reference point [m/s²]."""
+    @property
+    def wheelset_labels(self) -> list[str]: ...
+    @property
+    def wheel_forces(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_wheelsets, 2) wheel–rail contact forces [N], [right, left]."""
+    @property
+    def static_wheel_loads(self) -> npt.NDArray[np.float64]:
+        """(n_wheelsets, 2) static wheel loads on rigid, level rails [N], [right, left]."""
+    @property
+    def vehicle_displacement(self) -> npt.NDArray[np.float64] | None:
+        """(n_steps, n_vehicle_dofs) vehicle DOF histories when record_vehicle, else None."""
+    @property
+    def vehicle_velocity(self) -> npt.NDArray[np.float64] | None: ...
+    @property
+    def vehicle_acceleration(self) -> npt.NDArray[np.float64] | None: ...
+    @property
+    def irregularity_seed(self) -> int | None:
+        """Seed of a spectral irregularity profile, else None."""
+
 def simulate_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, axle_positions: npt.NDArray[np.float64],
                           axle_loads: npt.NDArray[np.float64], train_name: str, left_rail: str, right_rail: str,
                           left_share: float, speed: float, dt: float, method: str, gamma: float, beta: float,
-                          tail_s: float, record_modal: bool, x_start: float | None) -> dict[str, Any]: ...
+                          tail_s: float, record_modal: bool, x_start: float | None) -> PassageOutput: ...
 
 # ---------------------------------------------------------------- VBI (crates/tbi-py/src/vbi.rs, irregularity.rs)
 
@@ -127,11 +193,8 @@ class VbiTrain:
 def simulate_vbi(bridge: ModalBridge, outputs: OutputPoints, train: VbiTrain, *, left_rail: str, right_rail: str,
                  speed: float, dt: float, gamma: float, beta: float, tail_s: float, x_start: float | None,
                  half_gauge: float, record_modal: bool, record_vehicle: bool,
-                 irregularity: IrregularityProfile | None = None) -> dict[str, Any]:
-    """One VBI passage: bridge arrays as simulate_moving_loads, plus car_body_labels,
-    car_body_acceleration (nt, n_b), wheelset_labels, wheel_forces (nt, n_w, 2) [right, left],
-    static_wheel_loads (n_w, 2), vehicle_displacement/velocity/acceleration (nt, n_v) when
-    record_vehicle, irregularity_seed."""
+                 irregularity: IrregularityProfile | None = None) -> VbiOutput:
+    """One VBI passage: the bridge response (as simulate_moving_loads) and the vehicle's."""
 
 # ---------------------------------------------------------------- sweeps (crates/tbi-py/src/sweep.rs)
 

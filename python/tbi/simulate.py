@@ -116,20 +116,19 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
         left_rail=track.left, right_rail=track.right, left_share=share, speed=v, dt=float(dt),
         method=method, gamma=float(gamma), beta=float(beta), tail_s=float(tail_s),
         record_modal=record_modal or lowpass_hz is not None, x_start=x_start)
-    for code, message in raw["warnings"]:
+    for code, message in raw.warnings:
         _warnings.warn(f"[{code}] {message}", TbiWarning, stacklevel=2)
-    n = raw["n_steps"]
-    acc = raw["acceleration"]
+    n = raw.n_steps
+    acc = raw.acceleration
     acc_raw = None
     cutoff = None
     if lowpass_hz is not None:
+        if raw.qdd is None:
+            raise RuntimeError("the core returned no modal accelerations to low-pass")
         cutoff = mode_cutoff_hz(bridge.frequencies_hz) if lowpass_hz == "en1990" else float(lowpass_hz)
         # The filter is linear and time-invariant: filtering the m modal accelerations and
         # projecting is exact and cheaper than filtering every output point.
-        acc_raw, acc = acc, _lowpass(raw["qdd"], cutoff, dt) @ points.shapes.T
-        if not record_modal:
-            for k in ("q", "qd", "qdd"):
-                raw.pop(k)
+        acc_raw, acc = acc, _lowpass(raw.qdd, cutoff, dt) @ points.shapes.T
     meta = {
         "model": "tlm",
         "train": str(train.name),
@@ -146,8 +145,9 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
         "lowpass_hz": cutoff,
         "bridge_source": bridge.source,
     }
+    modal = record_modal or lowpass_hz is None  # the modal histories only when asked for
     return PassageResult(
-        t=np.arange(n) * dt, labels=list(raw["labels"]), displacement=raw["displacement"],
-        velocity=raw["velocity"], acceleration=acc, acceleration_raw=acc_raw, speed_m_s=v,
-        t_exit=float(raw["t_exit"]), q=raw.get("q"), qd=raw.get("qd"), qdd=raw.get("qdd"),
-        warnings=[tuple(w) for w in raw["warnings"]], meta=meta)
+        t=np.arange(n) * dt, labels=list(raw.labels), displacement=raw.displacement,
+        velocity=raw.velocity, acceleration=acc, acceleration_raw=acc_raw, speed_m_s=v,
+        t_exit=float(raw.t_exit), q=raw.q if modal else None, qd=raw.qd if modal else None,
+        qdd=raw.qdd if modal else None, warnings=list(raw.warnings), meta=meta)

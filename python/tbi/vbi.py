@@ -97,23 +97,23 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
         dt=float(dt), gamma=float(gamma), beta=float(beta), tail_s=float(tail_s), x_start=x_start,
         half_gauge=half, record_modal=record_modal or lowpass_hz is not None, record_vehicle=record_vehicle,
         irregularity=profile)
-    for code, message in raw["warnings"]:
+    deck = raw.bridge
+    for code, message in deck.warnings:
         _warnings.warn(f"[{code}] {message}", TbiWarning, stacklevel=3)
-    acc, acc_raw, cutoff = raw["acceleration"], None, None
+    acc, acc_raw, cutoff = deck.acceleration, None, None
     if lowpass_hz is not None:
+        if deck.qdd is None:
+            raise RuntimeError("the core returned no modal accelerations to low-pass")
         cutoff = mode_cutoff_hz(bridge.frequencies_hz) if lowpass_hz == "en1990" else float(lowpass_hz)
         # Linear and time-invariant: filter the modal accelerations, then project.
-        acc_raw, acc = acc, _lowpass(raw["qdd"], cutoff, dt) @ points.shapes.T
-        if not record_modal:
-            for k in ("q", "qd", "qdd"):
-                raw.pop(k)
+        acc_raw, acc = acc, _lowpass(deck.qdd, cutoff, dt) @ points.shapes.T
     vehicle = VehicleResponse(
-        car_body_labels=list(raw["car_body_labels"]), car_body_acceleration=raw["car_body_acceleration"],
-        wheelset_labels=list(raw["wheelset_labels"]), wheel_forces=raw["wheel_forces"],
-        static_wheel_loads=raw["static_wheel_loads"], dof_labels=list(core_train.dof_labels), dt=float(dt),
-        displacement=raw.get("vehicle_displacement"), velocity=raw.get("vehicle_velocity"),
-        acceleration=raw.get("vehicle_acceleration"))
-    n = raw["n_steps"]
+        car_body_labels=list(raw.car_body_labels), car_body_acceleration=raw.car_body_acceleration,
+        wheelset_labels=list(raw.wheelset_labels), wheel_forces=raw.wheel_forces,
+        static_wheel_loads=raw.static_wheel_loads, dof_labels=list(core_train.dof_labels), dt=float(dt),
+        displacement=raw.vehicle_displacement, velocity=raw.vehicle_velocity,
+        acceleration=raw.vehicle_acceleration)
+    n = deck.n_steps
     meta = {
         "model": "vbi",
         "train": str(train.name),
@@ -133,10 +133,11 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
         "lowpass_hz": cutoff,
         "bridge_source": bridge.source,
         "irregularity": None if irregularity is None else irregularity.describe(),
-        "irregularity_seed": raw["irregularity_seed"],
+        "irregularity_seed": raw.irregularity_seed,
     }
+    modal = record_modal or lowpass_hz is None  # the modal histories only when asked for
     return PassageResult(
-        t=np.arange(n) * dt, labels=list(raw["labels"]), displacement=raw["displacement"],
-        velocity=raw["velocity"], acceleration=acc, acceleration_raw=acc_raw, speed_m_s=float(speed_m_s),
-        t_exit=float(raw["t_exit"]), q=raw.get("q"), qd=raw.get("qd"), qdd=raw.get("qdd"),
-        warnings=[tuple(w) for w in raw["warnings"]], meta=meta, vehicle=vehicle)
+        t=np.arange(n) * dt, labels=list(deck.labels), displacement=deck.displacement,
+        velocity=deck.velocity, acceleration=acc, acceleration_raw=acc_raw, speed_m_s=float(speed_m_s),
+        t_exit=float(deck.t_exit), q=deck.q if modal else None, qd=deck.qd if modal else None,
+        qdd=deck.qdd if modal else None, warnings=list(deck.warnings), meta=meta, vehicle=vehicle)

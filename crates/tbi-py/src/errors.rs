@@ -26,6 +26,11 @@ fn tbi_error(
     build().unwrap_or_else(|e| e)
 }
 
+/// `tbi.errors.SimulationError(message)`: a run that failed inside the binding or the core.
+pub fn simulation_error(py: Python<'_>, message: String) -> PyErr {
+    tbi_error(py, "SimulationError", message, vec![])
+}
+
 /// Converts a core error into the matching Python exception.
 pub fn to_py(py: Python<'_>, err: Error) -> PyErr {
     match err {

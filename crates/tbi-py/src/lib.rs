@@ -6,6 +6,7 @@ mod errors;
 mod irregularity;
 mod modal;
 mod options;
+mod output;
 mod passage;
 mod sweep;
 mod vbi;
@@ -22,5 +23,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     vbi::register(m)?;
     errors::register(m)?;
     constants::register(m)?;
+    output::register(m)?;
     Ok(())
 }

@@ -25,7 +25,7 @@ use tbi_core::sweep::{
 };
 use tbi_core::train::AxleTrain;
 
-use crate::errors::{run_detached, to_py};
+use crate::errors::{run_detached, simulation_error, to_py};
 use crate::irregularity::PyIrregularityProfile;
 use crate::modal::{PyModalBridge, PyOutputPoints};
 use crate::options::vbi_options;
@@ -79,17 +79,6 @@ fn lowpass_from(py: Python<'_>, sos: Option<PyReadonlyArray2<f64>>) -> PyResult<
         .map(|r| [r[0], r[1], r[2], r[3], r[4], r[5]])
         .collect();
     SosFilter::new(sections).map(Some).map_err(|e| to_py(py, e))
-}
-
-fn simulation_error(py: Python<'_>, message: String) -> PyErr {
-    match py
-        .import("tbi.errors")
-        .and_then(|m| m.getattr("SimulationError"))
-        .and_then(|c| c.call1((message,)))
-    {
-        Ok(exc) => PyErr::from_value(exc),
-        Err(e) => e,
-    }
 }
 
 /// Runs `specs` on `kernel` and hands each record to `on_record` in the calling thread, with

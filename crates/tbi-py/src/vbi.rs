@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
-use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -19,6 +19,7 @@ use crate::errors::{guarded, run_detached, to_py, vehicle_error};
 use crate::irregularity::PyIrregularityProfile;
 use crate::modal::{PyModalBridge, PyOutputPoints};
 use crate::options::vbi_options;
+use crate::output::PyVbiOutput;
 
 /// A multibody train (seed 002 Eq. 5) ready for coupling.
 #[pyclass(name = "VbiTrain", module = "tbi._core", frozen)]
@@ -298,7 +299,7 @@ impl PyVbiTrain {
     }
 }
 
-/// Simulates one VBI passage; returns a dict of arrays and metadata.
+/// Simulates one VBI passage: the bridge and vehicle responses.
 #[pyfunction(name = "simulate_vbi")]
 #[pyo3(signature = (bridge, outputs, train, *, left_rail, right_rail, speed, dt, gamma, beta, tail_s,
                     x_start, half_gauge, record_modal, record_vehicle, irregularity=None))]
@@ -320,7 +321,7 @@ fn simulate_vbi_py<'py>(
     record_modal: bool,
     record_vehicle: bool,
     irregularity: Option<&PyIrregularityProfile>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PyVbiOutput> {
     let b = &bridge.inner;
     let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
     let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
@@ -335,69 +336,7 @@ fn simulate_vbi_py<'py>(
         simulate_vbi(b, &t, Track::new(left, right), speed, out, &profile, &opts)
     })?;
 
-    let (nt, np) = (r.n_steps(), r.bridge.n_points());
-    let n_ws = r.n_wheelsets();
-    let to2 = |v: Vec<f64>, cols: usize| Array2::from_shape_vec((nt, cols), v).expect("shape");
-    let d = PyDict::new(py);
-    d.set_item("dt", r.bridge.dt)?;
-    d.set_item("n_steps", nt)?;
-    d.set_item("t_exit", r.bridge.t_exit)?;
-    d.set_item("labels", r.bridge.labels.clone())?;
-    d.set_item(
-        "displacement",
-        to2(r.bridge.displacement, np).into_pyarray(py),
-    )?;
-    d.set_item("velocity", to2(r.bridge.velocity, np).into_pyarray(py))?;
-    d.set_item(
-        "acceleration",
-        to2(r.bridge.acceleration, np).into_pyarray(py),
-    )?;
-    if let Some(m) = r.bridge.modal {
-        let nm = m.n_modes;
-        d.set_item("q", to2(m.q, nm).into_pyarray(py))?;
-        d.set_item("qd", to2(m.qd, nm).into_pyarray(py))?;
-        d.set_item("qdd", to2(m.qdd, nm).into_pyarray(py))?;
-    }
-    if let Some(v) = r.vehicle {
-        let n = v.n_dofs;
-        d.set_item(
-            "vehicle_displacement",
-            to2(v.displacement, n).into_pyarray(py),
-        )?;
-        d.set_item("vehicle_velocity", to2(v.velocity, n).into_pyarray(py))?;
-        d.set_item(
-            "vehicle_acceleration",
-            to2(v.acceleration, n).into_pyarray(py),
-        )?;
-    }
-    let nb = r.car_body_labels.len();
-    d.set_item("car_body_labels", r.car_body_labels)?;
-    d.set_item(
-        "car_body_acceleration",
-        to2(r.car_body_acceleration, nb).into_pyarray(py),
-    )?;
-    d.set_item("wheelset_labels", r.wheelset_labels)?;
-    d.set_item(
-        "wheel_forces",
-        Array3::from_shape_vec((nt, n_ws, 2), r.wheel_forces)
-            .expect("shape")
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "static_wheel_loads",
-        Array2::from_shape_vec((n_ws, 2), r.static_wheel_loads)
-            .expect("shape")
-            .into_pyarray(py),
-    )?;
-    d.set_item("irregularity_seed", r.irregularity_seed)?;
-    let warnings: Vec<(&str, String)> = r
-        .bridge
-        .warnings
-        .iter()
-        .map(|w| (w.code, w.message.clone()))
-        .collect();
-    d.set_item("warnings", warnings)?;
-    Ok(d)
+    PyVbiOutput::from_response(py, r)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
