@@ -136,11 +136,11 @@ def test_sweeps_run_fox_goodwin_and_refuse_a_step_beyond_the_limit():
     got = {}
     _core.sweep_vbi(bridge._core, points, trains=[train], profiles=[_core.IrregularityProfile.zero()],
                     runs=[(0, 90.0, 0)], dt=1e-3, lowpass_sos=None, n_threads=1,
-                    on_record=lambda i, *rec: got.__setitem__(i, rec), **common)
+                    on_record=lambda i, rec: got.__setitem__(i, rec), **common)
     single = _core.simulate_vbi(bridge._core, points, train, speed=90.0, dt=1e-3, record_modal=False,
                                 record_vehicle=False, **common)
     peak = np.abs(single.bridge.acceleration).max(axis=0)
-    np.testing.assert_allclose(got[0][0], peak, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(got[0].max_acceleration, peak, rtol=1e-9, atol=0)
     with pytest.raises(ValueError, match="conditionally stable.*or beta = 1/4"):
         _core.sweep_vbi(bridge._core, points, trains=[train], profiles=[_core.IrregularityProfile.zero()],
                         runs=[(0, 90.0, 0)], dt=0.02, lowpass_sos=None, n_threads=1,

@@ -38,13 +38,15 @@ def test_vbi_records_equal_single_passages(setup):
     out = _core.sweep_vbi(bridge._core, points, trains=[train], profiles=profiles, left_rail=track.left,
                           right_rail=track.right, runs=runs, dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0, x_start=None,
                           half_gauge=0.7175, lowpass_sos=None, n_threads=2,
-                          on_record=lambda i, *rec: got.__setitem__(i, rec))
-    assert out["completed"] == len(runs) == len(got)
+                          on_record=lambda i, rec: got.__setitem__(i, rec))
+    assert out.completed == len(runs) == len(got)
     for i, (_, speed, real) in enumerate(runs):
         r = _core.simulate_vbi(bridge._core, points, train, left_rail=track.left, right_rail=track.right, speed=speed,
                                dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0, x_start=None, half_gauge=0.7175,
                                record_modal=False, record_vehicle=False, irregularity=profiles[real])
-        acc, disp, n_steps, t_exit, body, unloading, min_force, series = got[i]
+        rec = got[i]
+        acc, disp, n_steps, body = rec.max_acceleration, rec.max_displacement, rec.n_steps, rec.max_car_body_acceleration
+        unloading, min_force, series = rec.max_wheel_unloading, rec.min_wheel_force, rec.car_body_acceleration
         assert series is None  # the car-body history only when asked for (car_body_series=True)
         assert n_steps == r.bridge.n_steps
         np.testing.assert_allclose(acc, np.abs(r.bridge.acceleration).max(axis=0), rtol=1e-9, atol=0)
@@ -55,7 +57,7 @@ def test_vbi_records_equal_single_passages(setup):
         np.testing.assert_allclose(unloading, ((p0 - forces) / p0).max(axis=0), rtol=2e-6, atol=0)
         np.testing.assert_allclose(min_force, forces.min(axis=0), rtol=2e-6, atol=0)
     # The realisations differ: irregularities change the vehicle response.
-    assert not np.array_equal(got[0][4], got[1][4])
+    assert not np.array_equal(got[0].max_car_body_acceleration, got[1].max_car_body_acceleration)
 
 
 def test_vbi_realisation_out_of_range_is_a_clear_error(setup):
@@ -75,18 +77,20 @@ def test_vbi_car_body_series_on_request(setup):
                   runs=[(0, 250.0 / 3.6, 1)], dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0, x_start=None,
                   half_gauge=0.7175, lowpass_sos=None, n_threads=1)
     lean, full = {}, {}
-    _core.sweep_vbi(bridge._core, points, on_record=lambda i, *rec: lean.__setitem__(i, rec), **common)
-    _core.sweep_vbi(bridge._core, points, on_record=lambda i, *rec: full.__setitem__(i, rec),
+    _core.sweep_vbi(bridge._core, points, on_record=lambda i, rec: lean.__setitem__(i, rec), **common)
+    _core.sweep_vbi(bridge._core, points, on_record=lambda i, rec: full.__setitem__(i, rec),
                     car_body_series=True, **common)
     r = _core.simulate_vbi(bridge._core, points, train, left_rail=track.left, right_rail=track.right,
                            speed=250.0 / 3.6, dt=1e-3, gamma=0.5, beta=0.25, tail_s=1.0, x_start=None,
                            half_gauge=0.7175, record_modal=False, record_vehicle=False, irregularity=profiles[1])
-    series = full[0][7]
+    series = full[0].car_body_acceleration
     ref = np.asarray(r.car_body_acceleration)
     assert series.shape == ref.shape == (r.bridge.n_steps, len(r.car_body_labels))
     assert np.abs(series - ref).max(axis=0).max() <= 2e-6 * np.abs(ref).max(axis=0).min()
-    for a, b in zip(lean[0][:7], full[0][:7]):
-        np.testing.assert_array_equal(a, b)
+    assert lean[0].car_body_acceleration is None
+    for name in ("max_acceleration", "max_displacement", "n_steps", "t_exit", "max_car_body_acceleration",
+                 "max_wheel_unloading", "min_wheel_force"):
+        np.testing.assert_array_equal(getattr(lean[0], name), getattr(full[0], name))
 
 
 def test_sweep_speeds_runs_multibody_trains_in_the_lane_kernel():

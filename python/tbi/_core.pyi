@@ -1,7 +1,7 @@
 """Type stubs of the compiled core (tbi-core through PyO3). Use the `tbi` package API instead."""
 
 from os import PathLike
-from typing import Any, TypeAlias, final
+from typing import Any, Callable, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
@@ -9,6 +9,7 @@ import numpy.typing as npt
 # The compiled classes are final: PyO3 pyclasses without `subclass`.
 
 __all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "PassageOutput", "VbiOutput",
+           "RunRecord", "BatchSummary",
            "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi",
            "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain",
            "simulate_vbi", "_panic_inside_guard",
@@ -201,28 +202,62 @@ def simulate_vbi(bridge: ModalBridge, outputs: OutputPoints, train: VbiTrain, *,
 #: (name, axle positions behind the first [m], axle loads [N], left rail, right rail, left share).
 _TrainArgs: TypeAlias = tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64], str, str, float]
 
+@final
+class RunRecord:
+    """The peaks of one finished run of a sweep batch."""
+    @property
+    def max_acceleration(self) -> npt.NDArray[np.float64]:
+        """(n_points,) max |a| at each output point [m/s²] (after the low-pass, when one is set)."""
+    @property
+    def max_displacement(self) -> npt.NDArray[np.float64]:
+        """(n_points,) max |w| at each output point [m]."""
+    @property
+    def n_steps(self) -> int: ...
+    @property
+    def t_exit(self) -> float:
+        """Time the last axle leaves the track [s]."""
+    @property
+    def max_car_body_acceleration(self) -> npt.NDArray[np.float64] | None:
+        """VBI: (n_car_bodies,) max |a| of each car body [m/s²]; None for moving loads."""
+    @property
+    def max_wheel_unloading(self) -> npt.NDArray[np.float64] | None:
+        """VBI: (2 n_wheelsets,) max ΔP/P̄ of each wheel (own static load), [wheelset][right, left]."""
+    @property
+    def min_wheel_force(self) -> npt.NDArray[np.float64] | None:
+        """VBI: (2 n_wheelsets,) smallest contact force of each wheel [N]."""
+    @property
+    def car_body_acceleration(self) -> npt.NDArray[np.float64] | None:
+        """VBI with car_body_series=True: (n_steps, n_car_bodies) car-body accelerations [m/s²]."""
+
+@final
+class BatchSummary:
+    """What a sweep batch did."""
+    @property
+    def completed(self) -> int:
+        """Records delivered to on_record."""
+    @property
+    def warnings(self) -> list[tuple[str, str]]:
+        """Code-rule warnings (code, message) of the moving-load kernel; empty for a VBI batch."""
+
 def sweep_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[_TrainArgs],
                        runs: list[tuple[int, float]], dt: float, method: str, gamma: float, beta: float,
                        tail_s: float, x_start: float | None, lowpass_sos: npt.NDArray[np.float64] | None,
-                       n_threads: int | None, on_record: Any) -> dict[str, Any]:
+                       n_threads: int | None, on_record: Callable[[int, RunRecord], object]) -> BatchSummary:
     """A parallel batch of moving-load runs (train index, speed [m/s]); calls
-    on_record(index, max_acceleration (np,), max_displacement (np,), n_steps, t_exit) in the
-    calling thread for each finished run. lowpass_sos: (n_sections, 6) or None. Returns
-    {"completed": int, "warnings": [(code, message)]}. Ctrl-C stops the batch (the runs
-    finished meanwhile are still delivered) and raises KeyboardInterrupt."""
+    on_record(index, record) in the calling thread for each finished run. lowpass_sos:
+    (n_sections, 6) or None. Ctrl-C stops the batch (the runs finished meanwhile are still
+    delivered) and raises KeyboardInterrupt."""
 
 def sweep_vbi(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[VbiTrain],
               profiles: list[IrregularityProfile], left_rail: str, right_rail: str,
               runs: list[tuple[int, float, int]], dt: float, gamma: float, beta: float, tail_s: float,
               x_start: float | None, half_gauge: float, lowpass_sos: npt.NDArray[np.float64] | None,
-              n_threads: int | None, on_record: Any, car_body_series: bool = False) -> dict[str, Any]:
+              n_threads: int | None, on_record: Callable[[int, RunRecord], object],
+              car_body_series: bool = False) -> BatchSummary:
     """A parallel batch of VBI runs (train index, speed [m/s], realisation = index into
-    profiles); calls on_record(index, max_acceleration (np,), max_displacement (np,), n_steps,
-    t_exit, max_car_body_acceleration (n_bodies,), max_wheel_unloading (2 n_wheelsets,),
-    min_wheel_force (2 n_wheelsets,) [N], car_body_acceleration (n_steps, n_bodies) [m/s²] or
-    None) for each finished run; the unloading ΔP/P̄ and the smallest force per wheel in the
-    order of wheel_forces (wheelset, [right, left]); the car-body series only with
-    car_body_series=True. Returns {"completed": int}."""
+    profiles); calls on_record(index, record) for each finished run, the record with its
+    vehicle peaks (per wheel in the order of wheel_forces: wheelset, [right, left]) and the
+    car-body series only with car_body_series=True."""
 
 def quasi_static_peaks(bridge: ModalBridge, outputs: OutputPoints, *, train: _TrainArgs, dx: float,
                        x_start: float | None) -> npt.NDArray[np.float64]:

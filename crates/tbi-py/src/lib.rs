@@ -8,6 +8,7 @@ mod modal;
 mod options;
 mod output;
 mod passage;
+mod record;
 mod sweep;
 mod vbi;
 
@@ -24,5 +25,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     constants::register(m)?;
     output::register(m)?;
+    record::register(m)?;
     Ok(())
 }

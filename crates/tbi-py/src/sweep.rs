@@ -16,7 +16,6 @@ use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use tbi_core::integrate::Method;
 use tbi_core::passage::{PassageOptions, Track};
 use tbi_core::sweep::{
@@ -29,6 +28,7 @@ use crate::errors::{run_detached, simulation_error, to_py};
 use crate::irregularity::PyIrregularityProfile;
 use crate::modal::{PyModalBridge, PyOutputPoints};
 use crate::options::vbi_options;
+use crate::record::{PyBatchSummary, PyRunRecord};
 use crate::vbi::PyVbiTrain;
 
 /// How often the waiting thread wakes up to check for Ctrl-C.
@@ -115,38 +115,8 @@ fn drive<K: RunKernel>(
             match msg {
                 Ok((i, Ok(rec))) => {
                     if deliver {
-                        let acc = Array1::from(rec.max_acceleration).into_pyarray(py);
-                        let disp = Array1::from(rec.max_displacement).into_pyarray(py);
-                        let call = match rec.vehicle {
-                            None => on_record.call1((i, acc, disp, rec.n_steps, rec.t_exit)),
-                            Some(v) => {
-                                let n_bodies = v.max_car_body_acceleration.len();
-                                let series = v
-                                    .car_body_acceleration
-                                    .map(|a| {
-                                        numpy::ndarray::Array2::from_shape_vec(
-                                            (a.len() / n_bodies.max(1), n_bodies),
-                                            a,
-                                        )
-                                        .map(|a| a.into_pyarray(py))
-                                    })
-                                    .transpose()
-                                    .map_err(|e| simulation_error(py, e.to_string()));
-                                series.and_then(|series| {
-                                    on_record.call1((
-                                        i,
-                                        acc,
-                                        disp,
-                                        rec.n_steps,
-                                        rec.t_exit,
-                                        Array1::from(v.max_car_body_acceleration).into_pyarray(py),
-                                        Array1::from(v.max_wheel_unloading).into_pyarray(py),
-                                        Array1::from(v.min_wheel_force).into_pyarray(py),
-                                        series,
-                                    ))
-                                })
-                            }
-                        };
+                        let call =
+                            PyRunRecord::from_record(py, rec).and_then(|r| on_record.call1((i, r)));
                         match call {
                             Ok(_) => completed += 1,
                             Err(e) => {
@@ -203,12 +173,12 @@ fn drive<K: RunKernel>(
     }
 }
 
-/// Runs a batch of moving-load passages; calls `on_record(index, max_acceleration (np,),
-/// max_displacement (np,), n_steps, t_exit)` for each finished run.
+/// Runs a batch of moving-load passages; calls `on_record(index, record)` with a `RunRecord`
+/// for each finished run.
 ///
 /// `trains`: list of (name, axle positions [m], axle loads [N], left rail, right rail,
-/// left share); `runs`: list of (train index, speed [m/s]). Returns a dict with the number of
-/// runs completed and the code-rule warnings.
+/// left share); `runs`: list of (train index, speed [m/s]). Returns a `BatchSummary` (the
+/// number of runs completed and the code-rule warnings).
 #[pyfunction]
 #[pyo3(signature = (bridge, outputs, *, trains, runs, dt, method, gamma, beta, tail_s, x_start,
                     lowpass_sos, n_threads, on_record))]
@@ -228,7 +198,7 @@ fn sweep_moving_loads<'py>(
     lowpass_sos: Option<PyReadonlyArray2<'py, f64>>,
     n_threads: Option<usize>,
     on_record: Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PyBatchSummary> {
     let fleet = trains
         .into_iter()
         .map(|t| train_on_track(py, bridge, t))
@@ -254,23 +224,18 @@ fn sweep_moving_loads<'py>(
         MovingLoadSweep::new(b, out, &fleet, &opts, filter.as_ref()).map_err(|e| to_py(py, e))?;
 
     let completed = drive(py, &kernel, &specs, n_threads, &on_record)?;
-    let d = PyDict::new(py);
-    d.set_item("completed", completed)?;
-    let warnings: Vec<(&str, String)> = kernel
+    let warnings = kernel
         .warnings()
         .iter()
-        .map(|w| (w.code, w.message.clone()))
+        .map(|w| (w.code.to_string(), w.message.clone()))
         .collect();
-    d.set_item("warnings", warnings)?;
-    Ok(d)
+    Ok(PyBatchSummary::new(completed, warnings))
 }
 
 /// Runs a batch of VBI passages (multibody trains, one irregularity profile per realisation);
-/// calls `on_record(index, max_acceleration (np,), max_displacement (np,), n_steps, t_exit,
-/// max_car_body_acceleration (n_bodies,), max_wheel_unloading (2 n_wheelsets,),
-/// min_wheel_force (2 n_wheelsets,), car_body_acceleration (n_steps, n_bodies) or None)` for
-/// each finished run; the series only with `car_body_series`. `runs`: list of (train index,
-/// speed [m/s], realisation index).
+/// calls `on_record(index, record)` with a `RunRecord` (with its vehicle peaks; the car-body
+/// series only with `car_body_series`) for each finished run. `runs`: list of (train index,
+/// speed [m/s], realisation index). Returns a `BatchSummary`.
 #[pyfunction]
 #[pyo3(signature = (bridge, outputs, *, trains, profiles, left_rail, right_rail, runs, dt, gamma, beta,
                     tail_s, x_start, half_gauge, lowpass_sos, n_threads, on_record,
@@ -295,7 +260,7 @@ fn sweep_vbi<'py>(
     n_threads: Option<usize>,
     on_record: Bound<'py, PyAny>,
     car_body_series: bool,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PyBatchSummary> {
     let b = &bridge.inner;
     let track = Track::new(
         b.rail_index(left_rail).map_err(|e| to_py(py, e))?,
@@ -325,9 +290,7 @@ fn sweep_vbi<'py>(
     .map_err(|e| to_py(py, e))?
     .with_car_body_series(car_body_series);
     let completed = drive(py, &kernel, &specs, n_threads, &on_record)?;
-    let d = PyDict::new(py);
-    d.set_item("completed", completed)?;
-    Ok(d)
+    Ok(PyBatchSummary::new(completed, Vec::new()))
 }
 
 /// Peak quasi-static deflection per output point of one train stepped by `dx` [m] (for the

@@ -236,10 +236,12 @@ def run_runs(compiled: CompiledFleet, runs: Sequence[tuple[int, float]], on_reco
             raise ValueError(f"speed must be finite and positive, got {v} km/h")
         if not 0 <= i < len(compiled.train_args):
             raise ValueError(f"train index {i}: the job has {len(compiled.train_args)} trains")
-    return _core.sweep_moving_loads(
+    summary = _core.sweep_moving_loads(
         compiled.bridge._core, compiled.points, trains=compiled.train_args, runs=core_runs, dt=float(s.dt),
         method=s.method, gamma=float(s.gamma), beta=float(s.beta), tail_s=float(s.tail_s), x_start=s.x_start,
-        lowpass_sos=compiled.sos, n_threads=n_threads, on_record=on_record)
+        lowpass_sos=compiled.sos, n_threads=n_threads,
+        on_record=lambda i, r: on_record(i, r.max_acceleration, r.max_displacement, r.n_steps, r.t_exit))
+    return {"completed": summary.completed, "warnings": summary.warnings}
 
 
 def static_peaks(compiled: CompiledFleet, train_index: int) -> np.ndarray:

@@ -287,15 +287,19 @@ def run_vbi_runs(compiled: CompiledVbiJob, runs: Sequence[tuple[int, float, int]
                              "(the irregularity profiles end there)")
         core_runs.append((int(i), float(v) / 3.6, compiled.profile_index(int(i), int(r))))
 
-    def deliver(k, acc, disp, n_steps, t_exit, body, unloading, min_force, series):
+    def deliver(k: int, r: _core.RunRecord) -> None:
+        series, unloading = r.car_body_acceleration, r.max_wheel_unloading
+        if r.max_car_body_acceleration is None or unloading is None or r.min_wheel_force is None:
+            raise RuntimeError("the VBI kernel returned a record without vehicle peaks")
         wz = None
-        if series is not None and n_steps * s.dt * LOWEST_FREQUENCY_HZ >= 1.0:
+        if series is not None and r.n_steps * s.dt * LOWEST_FREQUENCY_HZ >= 1.0:
             wz = sperling_index(series, dt=float(s.dt), direction="vertical").wz.tolist()
-        on_record(k, acc, disp, n_steps, t_exit, body, compiled.unloading_to_wheelset_mean(trains[k], unloading),
-                  min_force, wz)
+        on_record(k, r.max_acceleration, r.max_displacement, r.n_steps, r.t_exit, r.max_car_body_acceleration,
+                  compiled.unloading_to_wheelset_mean(trains[k], unloading), r.min_wheel_force, wz)
 
-    return _core.sweep_vbi(
+    summary = _core.sweep_vbi(
         compiled.bridge._core, compiled.points, trains=compiled.core_trains, profiles=compiled.profiles,
         left_rail=job.track.left, right_rail=job.track.right, runs=core_runs, dt=float(s.dt), gamma=float(s.gamma),
         beta=float(s.beta), tail_s=float(s.tail_s), x_start=s.x_start, half_gauge=compiled.half_gauge_m,
         lowpass_sos=compiled.sos, n_threads=n_threads, on_record=deliver, car_body_series=bool(sperling))
+    return {"completed": summary.completed}
