@@ -140,3 +140,31 @@ def test_long_runs_release_the_gil(bridge):
     during = [x for x in ticks if t0 < x < t1]
     assert t1 - t0 > 0.1, "the run is too short to tell"
     assert len(during) >= 10
+
+
+def test_bridge_rails_are_extracted_by_the_core_as_from_the_arrays():
+    """Bridge(modes) has the core extract its rail lines from the 'rail' sets of the mode data
+    (ModalBridge.from_mode_data); they equal a ModalBridge built from rail arrays taken out of
+    the same data by hand (values uz, slopes −ry), to the last bit; rail nodes out of order
+    are refused with the set named."""
+    import dataclasses
+
+    from tbi import _core
+    from tbi.errors import ModeFileError
+    from tbi.io.modedata import NodeSet
+
+    modes = ss_beam_modes(L, M, EI, 3)
+    for name, s in modes.sets.items():
+        if s.kind == "rail":
+            idx = np.array([list(modes.node_ids).index(n) for n in s.node_ids])
+            rails = [(name, modes.coords[idx, 0], np.ascontiguousarray(modes.shapes["uz"][:, idx].T),
+                      np.ascontiguousarray(-modes.shapes["ry"][:, idx].T) if "ry" in modes.shapes else None)]
+            by_hand = _core.ModalBridge(modes.frequencies_hz, np.full(modes.n_modes, 0.02), rails)
+            bridge = tbi.Bridge(modes, damping=0.02)
+            x = np.linspace(-1.0, L + 1.0, 101)
+            for got, want in zip(bridge.rail_shapes(name, x), by_hand.rail_shapes(name, x)):
+                np.testing.assert_array_equal(got, want)
+            shuffled = dataclasses.replace(modes, sets={**modes.sets, name: NodeSet("rail", s.node_ids[::-1])})
+            with pytest.raises(ModeFileError, match="strictly increasing x") as err:
+                tbi.Bridge(shuffled)
+            assert err.value.field == f"set {name}"

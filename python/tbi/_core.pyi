@@ -24,6 +24,14 @@ class ModalBridge:
     def __new__(cls, frequencies_hz: npt.NDArray[np.float64], damping: npt.NDArray[np.float64],
                 rails: list[tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64],
                                   npt.NDArray[np.float64] | None]]) -> ModalBridge: ...
+    @staticmethod
+    def from_mode_data(frequencies_hz: npt.NDArray[np.float64], damping: npt.NDArray[np.float64], *,
+                       node_ids: list[int], coords: npt.NDArray[np.float64], uz: npt.NDArray[np.float64],
+                       ry: npt.NDArray[np.float64] | None, rails: list[tuple[str, list[int]]],
+                       source: str) -> ModalBridge:
+        """The rail lines extracted by the core from the 'rail' sets (name, node ids in increasing
+        x): node_ids (n,), coords (n, 3) [m], uz and ry (m, n) (slopes -ry; None: finite
+        differences), damping ratios (m,) [-]; source names the data in messages."""
     @property
     def n_modes(self) -> int: ...
     @property

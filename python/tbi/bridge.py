@@ -59,8 +59,16 @@ class Bridge:
         self._mode_index = np.arange(modes.n_modes)
         self._outputs_cache: dict[tuple, _core.OutputPoints] = {}
         zeta = self._resolve_damping(damping)
-        self._core = _core.ModalBridge(
-            np.ascontiguousarray(modes.frequencies_hz, dtype=float), zeta, self._rail_arrays())
+        # The core extracts the rail lines from the 'rail' sets (one extraction for every source
+        # of modes); the slopes come from the rotations ry when they are used and present.
+        rotations = use_rotations and "ry" in modes.shapes
+        self._core = _core.ModalBridge.from_mode_data(
+            np.ascontiguousarray(modes.frequencies_hz, dtype=float), zeta,
+            node_ids=[int(n) for n in modes.node_ids], coords=np.ascontiguousarray(modes.coords, dtype=float),
+            uz=np.ascontiguousarray(modes.shapes["uz"], dtype=float),
+            ry=np.ascontiguousarray(modes.shapes["ry"], dtype=float) if rotations else None,
+            rails=[(name, [int(n) for n in s.node_ids]) for name, s in modes.sets.items() if s.kind == "rail"],
+            source=modes.source or "")
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -99,31 +107,6 @@ class Bridge:
                      self._modes.source or "modes", 100 * DEFAULT_DAMPING)
             zeta = np.full(m, DEFAULT_DAMPING)
         return zeta
-
-    def _rail_arrays(self):
-        md = self._modes
-        index = {int(n): i for i, n in enumerate(md.node_ids)}
-        rails = []
-        for name, s in md.sets.items():
-            if s.kind != "rail":
-                continue
-            idx = np.array([index[int(n)] for n in s.node_ids])
-            x = md.coords[idx, 0]
-            if np.any(np.diff(x) <= 0):
-                k = int(np.flatnonzero(np.diff(x) <= 0)[0])
-                raise ModeFileError(
-                    f"rail nodes must be listed in strictly increasing x: node {int(s.node_ids[k + 1])} "
-                    f"(x = {x[k + 1]}) follows node {int(s.node_ids[k])} (x = {x[k]})",
-                    file=md.source or None, field=f"set {name}")
-            values = np.ascontiguousarray(md.shapes["uz"][:, idx].T)
-            slopes = None
-            if self._use_rotations and "ry" in md.shapes:
-                slopes = np.ascontiguousarray(-md.shapes["ry"][:, idx].T)
-            rails.append((name, np.ascontiguousarray(x), values, slopes))
-        if not rails:
-            raise ModeFileError("no 'rail' node set: name the nodes the wheels run over",
-                                file=md.source or None, field="sets")
-        return rails
 
     def _variant(self, core, mode_index: np.ndarray) -> "Bridge":
         new = object.__new__(Bridge)

@@ -2,9 +2,13 @@
 
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tbi_core::modal::{ModalBridge, ModeFile, OutputPoints, RailLine};
+use tbi_core::modal::{
+    Component, ModalBridge, ModeFile, Node, NodeSet, OutputPoints, RailLine, SetKind,
+    DEFAULT_DAMPING_RATIO,
+};
 
 use crate::errors::{run_detached, to_py};
 
@@ -104,6 +108,92 @@ impl PyModalBridge {
             lines,
         )
         .map_err(|e| to_py(py, e))?;
+        Ok(PyModalBridge { inner })
+    }
+
+    /// A bridge from mode data held in memory (any importer's result): the core extracts the
+    /// rail lines from the `rails` sets (name, node ids in increasing x) as it does from a
+    /// native mode file. node_ids (n,), coords (n, 3) [m], uz (m, n) vertical shapes, ry (m, n)
+    /// rotations about y (the slopes are −ry) or None (finite-difference slopes), damping (m,)
+    /// ratios [-]; `source` names the data in messages.
+    #[staticmethod]
+    #[pyo3(signature = (frequencies_hz, damping, *, node_ids, coords, uz, ry, rails, source))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_mode_data(
+        py: Python<'_>,
+        frequencies_hz: PyReadonlyArray1<f64>,
+        damping: PyReadonlyArray1<f64>,
+        node_ids: Vec<i64>,
+        coords: PyReadonlyArray2<f64>,
+        uz: PyReadonlyArray2<f64>,
+        ry: Option<PyReadonlyArray2<f64>>,
+        rails: Vec<(String, Vec<i64>)>,
+        source: String,
+    ) -> PyResult<Self> {
+        let (coords, uz) = (coords.as_array(), uz.as_array());
+        let (nm, nn) = (frequencies_hz.len()?, node_ids.len());
+        if coords.shape() != [nn, 3] || uz.shape() != [nm, nn] {
+            return Err(PyValueError::new_err(format!(
+                "from_mode_data: coords {:?} and uz {:?} for {nn} nodes and {nm} modes, expected ({nn}, 3) and ({nm}, {nn})",
+                coords.shape(),
+                uz.shape()
+            )));
+        }
+        let ry = ry.map(|r| r.as_array().to_owned());
+        if let Some(r) = &ry {
+            if r.shape() != [nm, nn] {
+                return Err(PyValueError::new_err(format!(
+                    "from_mode_data: ry {:?}, expected ({nm}, {nn})",
+                    r.shape()
+                )));
+            }
+        }
+        let nodes = node_ids
+            .iter()
+            .enumerate()
+            .map(|(i, &id)| Node {
+                id,
+                x: coords[(i, 0)],
+                y: coords[(i, 1)],
+                z: coords[(i, 2)],
+            })
+            .collect();
+        let mut components = vec![Component::Uz];
+        let mut shapes = Vec::with_capacity(nm * nn * if ry.is_some() { 2 } else { 1 });
+        if ry.is_some() {
+            components.push(Component::Ry);
+        }
+        for mode in 0..nm {
+            for node in 0..nn {
+                shapes.push(uz[(mode, node)]);
+                if let Some(r) = &ry {
+                    shapes.push(r[(mode, node)]);
+                }
+            }
+        }
+        let sets = rails
+            .into_iter()
+            .map(|(name, node_ids)| NodeSet {
+                name,
+                kind: SetKind::Rail,
+                node_ids,
+                line: 0,
+            })
+            .collect();
+        let damping = damping.as_array().iter().map(|&z| Some(z)).collect();
+        let file = ModeFile::from_parts(
+            source,
+            nodes,
+            frequencies_hz.as_array().to_vec(),
+            damping,
+            components,
+            shapes,
+            sets,
+        )
+        .map_err(|e| to_py(py, e))?;
+        let has_ry = file.component_index(Component::Ry).is_some();
+        let inner = ModalBridge::from_mode_file(&file, DEFAULT_DAMPING_RATIO, has_ry)
+            .map_err(|e| to_py(py, e))?;
         Ok(PyModalBridge { inner })
     }
 

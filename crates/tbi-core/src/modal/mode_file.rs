@@ -78,6 +78,83 @@ impl ModeFile {
         Parser::new(text, path).parse()
     }
 
+    /// Mode data built in memory (e.g. by an importer of another solver's files): `shapes` is
+    /// `[mode][node][component]` row-major, `source` names the data in messages. Checked as a
+    /// file is: unique node ids, one value per mode, node and component, a `uz` component, and
+    /// sets whose nodes exist. The order of the rail nodes is checked when a
+    /// [`RailLine`](super::RailLine) is built from a set.
+    ///
+    /// # Errors
+    /// `Parse` (line 0, naming the field) for data that fails a check.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_parts(
+        source: impl Into<PathBuf>,
+        nodes: Vec<Node>,
+        frequencies_hz: Vec<f64>,
+        damping: Vec<Option<f64>>,
+        components: Vec<Component>,
+        shapes: Vec<f64>,
+        sets: Vec<NodeSet>,
+    ) -> Result<Self> {
+        let source = source.into();
+        let err = |field: &str, reason: String| Error::Parse {
+            file: source.clone(),
+            line: 0,
+            field: field.to_string(),
+            reason,
+        };
+        let mut index_of_id = HashMap::with_capacity(nodes.len());
+        for (i, n) in nodes.iter().enumerate() {
+            if index_of_id.insert(n.id, i).is_some() {
+                return Err(err("nodes", format!("node {} is defined twice", n.id)));
+            }
+        }
+        let expected = frequencies_hz.len() * nodes.len() * components.len();
+        if shapes.len() != expected {
+            return Err(err(
+                "shapes",
+                format!(
+                    "{} values for {} modes x {} nodes x {} components",
+                    shapes.len(),
+                    frequencies_hz.len(),
+                    nodes.len(),
+                    components.len()
+                ),
+            ));
+        }
+        if damping.len() != frequencies_hz.len() {
+            return Err(err(
+                "damping",
+                format!(
+                    "{} values for {} modes",
+                    damping.len(),
+                    frequencies_hz.len()
+                ),
+            ));
+        }
+        if !components.contains(&Component::Uz) {
+            return Err(err("components", "no 'uz' component".to_string()));
+        }
+        for set in &sets {
+            if let Some(id) = set.node_ids.iter().find(|id| !index_of_id.contains_key(id)) {
+                return Err(err(
+                    &format!("set {}", set.name),
+                    format!("node {id} is not among the nodes"),
+                ));
+            }
+        }
+        Ok(ModeFile {
+            nodes,
+            frequencies_hz,
+            damping,
+            components,
+            shapes,
+            sets,
+            source,
+            index_of_id,
+        })
+    }
+
     pub fn n_modes(&self) -> usize {
         self.frequencies_hz.len()
     }
