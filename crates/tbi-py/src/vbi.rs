@@ -12,7 +12,7 @@ use pyo3::types::PyDict;
 use tbi_core::coupling::{simulate_vbi, VbiTrain};
 use tbi_core::irregularity::IrregularityProfile;
 use tbi_core::passage::Track;
-use tbi_core::vehicle::data_file::{catalogue, parse_train_file};
+use tbi_core::vehicle::data_file::{catalogue, catalogue_entry, catalogue_train, train_in_file};
 use tbi_core::vehicle::{DofKind, VehicleMatrices};
 
 use crate::errors::{guarded, run_detached, to_py, vehicle_error};
@@ -35,47 +35,19 @@ impl PyVbiTrain {
     }
 
     fn catalogue_entry(key: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let all = catalogue().map_err(vehicle_error)?;
         let params = if let Ok(i) = key.extract::<usize>() {
-            all.get(i).cloned().ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "catalogue index {i}: the catalogue has {} trains",
-                    all.len()
-                ))
-            })?
+            catalogue_entry(i)
         } else {
-            let name: String = key.extract()?;
-            tbi_core::vehicle::data_file::catalogue_train(&name).map_err(vehicle_error)?
-        };
+            catalogue_train(&key.extract::<String>()?)
+        }
+        .map_err(vehicle_error)?;
         Ok(Self::wrap(
             VbiTrain::from_params(&params).map_err(vehicle_error)?,
         ))
     }
 
     fn toml_entry(text: &str, file: &str, name: Option<&str>) -> PyResult<Self> {
-        let trains = parse_train_file(file, text).map_err(vehicle_error)?;
-        let params = match name {
-            Some(n) => trains
-                .iter()
-                .find(|t| t.name().eq_ignore_ascii_case(n))
-                .cloned()
-                .ok_or_else(|| {
-                    let known: Vec<&str> = trains.iter().map(|t| t.name()).collect();
-                    PyValueError::new_err(format!(
-                        "{file}: no train named '{n}' (the file has: {})",
-                        known.join(", ")
-                    ))
-                })?,
-            None if trains.len() == 1 => trains[0].clone(),
-            None => {
-                let known: Vec<&str> = trains.iter().map(|t| t.name()).collect();
-                return Err(PyValueError::new_err(format!(
-                    "{file}: the file defines {} trains ({}); pass name=",
-                    trains.len(),
-                    known.join(", ")
-                )));
-            }
-        };
+        let params = train_in_file(file, text, name).map_err(vehicle_error)?;
         Ok(Self::wrap(
             VbiTrain::from_params(&params).map_err(vehicle_error)?,
         ))

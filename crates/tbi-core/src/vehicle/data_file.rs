@@ -531,6 +531,61 @@ pub fn catalogue() -> Result<Vec<TrainParams>, VehicleError> {
     Ok(out)
 }
 
+/// The shipped train at `index` in catalogue order ([`catalogue`]).
+///
+/// # Errors
+/// [`VehicleError::InvalidParameter`] for an index past the last train.
+pub fn catalogue_entry(index: usize) -> Result<TrainParams, VehicleError> {
+    let all = catalogue()?;
+    let n = all.len();
+    all.into_iter()
+        .nth(index)
+        .ok_or_else(|| VehicleError::InvalidParameter {
+            name: format!("catalogue index (of {n} trains)"),
+            value: index as f64,
+            reason: "past the last train of the catalogue",
+        })
+}
+
+/// The train of a train file's text: the one called `name` (case-insensitive), or the file's
+/// only train when `name` is None.
+///
+/// # Errors
+/// The file's own errors ([`parse_train_file`]), or [`VehicleError::DataFile`] naming the file
+/// and its trains when none is called `name`, or when it defines several and `name` is None.
+pub fn train_in_file(
+    file: &str,
+    text: &str,
+    name: Option<&str>,
+) -> Result<TrainParams, VehicleError> {
+    let trains = parse_train_file(file, text)?;
+    let known = || {
+        trains
+            .iter()
+            .map(|t| t.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let refuse = |reason: String| VehicleError::DataFile {
+        file: file.to_string(),
+        line: None,
+        reason,
+    };
+    match name {
+        Some(n) => trains
+            .iter()
+            .find(|t| t.name().eq_ignore_ascii_case(n))
+            .cloned()
+            .ok_or_else(|| refuse(format!("no train named '{n}' (the file has: {})", known()))),
+        None if trains.len() == 1 => Ok(trains[0].clone()),
+        None => Err(refuse(format!(
+            "the file defines {} trains ({}); pass name=",
+            trains.len(),
+            known()
+        ))),
+    }
+}
+
 /// The shipped train called `name` (case-insensitive, e.g. `"hslm-a7"`, `"RENFE-S102"`).
 ///
 /// # Errors
@@ -553,6 +608,26 @@ pub fn catalogue_train(name: &str) -> Result<TrainParams, VehicleError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn trains_are_found_by_index_and_by_name_in_a_file() {
+        assert_eq!(catalogue_entry(10).unwrap().name(), "RENFE-S100");
+        assert!(matches!(
+            catalogue_entry(13),
+            Err(VehicleError::InvalidParameter { .. })
+        ));
+        let (file, text) = SHIPPED_FILES[0];
+        assert_eq!(
+            train_in_file(file, text, Some("hslm-a4")).unwrap().name(),
+            "HSLM-A4"
+        );
+        let several = train_in_file(file, text, None).unwrap_err().to_string();
+        assert!(several.contains("pass name="), "{several}");
+        let unknown = train_in_file(file, text, Some("ICE"))
+            .unwrap_err()
+            .to_string();
+        assert!(unknown.contains("no train named 'ICE'"), "{unknown}");
+    }
 
     #[test]
     fn the_shipped_files_give_thirteen_trains() {
