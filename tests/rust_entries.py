@@ -1,5 +1,9 @@
-"""The Python entry points of the binding's Rust source (`#[pyfunction]` and `#[pymethods]`),
-and whether each body runs entirely inside the panic guard `guarded(py, ...)`.
+"""The Python entry points of the binding's Rust source (`#[pyfunction]`, `#[pymethods]` and
+the `#[pyo3(get)]` fields of `#[pyclass]` structs), and whether each body runs entirely inside the
+panic guard `guarded(py, ...)`.
+
+A `#[pyo3(get)]` field has no body of the binding's: PyO3 generates its getter, which converts
+the field's value to a Python object and runs no code of tbi's, so it counts as guarded.
 
 A small scanner, not a Rust parser: comments, strings and char literals are blanked out first
 (same length, so offsets stay valid), then braces and parentheses are matched on what is left.
@@ -96,6 +100,8 @@ def _matching(text: str, start: int, open_: str, close: str) -> int:
 
 _FN = re.compile(r"\bfn\s+([A-Za-z_][A-Za-z0-9_]*)")
 _PYO3_NAME = re.compile(r'#\[pyo3\([^\]]*\bname\s*=\s*"([^"]+)"')
+_PYFUNCTION_NAME = re.compile(r'#\[pyfunction\([^\]]*\bname\s*=\s*"([^"]+)"')
+_FIELD_GETTER = re.compile(r"#\[pyo3\(([^\]]*)\)\]\s*(?:pub(?:\([^)]*\))?\s+)?([A-Za-z_][A-Za-z0-9_]*)\s*:")
 _GETTER_NAME = re.compile(r"#\[getter\(\s*([A-Za-z_][A-Za-z0-9_]*)\s*\)\]")
 
 
@@ -116,6 +122,8 @@ def _entry(src: str, masked: str, attrs: str, fn_at: int, owner: str, file: str)
     # Attribute arguments are strings, blanked in `masked`: read them from the source.
     if (pm := _PYO3_NAME.search(attrs)) is not None:
         name = pm.group(1)
+    elif (fm := _PYFUNCTION_NAME.search(attrs)) is not None:
+        name = fm.group(1)
     elif (gm := _GETTER_NAME.search(attrs)) is not None:
         name = gm.group(1)
     elif re.search(r"#\[new\]", attrs):
@@ -143,17 +151,30 @@ def scan_source(src: str, file: str = "<string>") -> tuple[list[Entry], dict[str
     """The entries of one Rust file, and its map from Rust type to Python class name."""
     masked = blank_literals(src)
     classes: dict[str, str] = {}
+    field_entries: list[Entry] = []
     for m in re.finditer(r"#\[pyclass\b", masked):
         close = _matching(masked, m.start() + 1, "[", "]")
         attr = src[m.start() : close + 1]
         sm = re.compile(r"\s*(?:#\[[^\]]*\]\s*)*(?:pub(?:\([^)]*\))?\s+)?(?:struct|enum)\s+(\w+)").match(
             masked, close + 1
         )
+        entries_of_fields: list[Entry] = []
         if sm:
             nm = re.search(r'\bname\s*=\s*"([^"]+)"', attr)
             classes[sm.group(1)] = nm.group(1) if nm else sm.group(1)
-    entries: list[Entry] = []
-    for m in re.finditer(r"#\[pyfunction\]", masked):
+            after = masked.find("{", sm.end())
+            if after >= 0 and masked[sm.end() : after].strip() == "":
+                body_close = _matching(masked, after, "{", "}")
+                for fm in _FIELD_GETTER.finditer(src, after, body_close):
+                    args = fm.group(1)
+                    if not re.search(r"\bget\b", args):
+                        continue
+                    rename = re.search(r'\bname\s*=\s*"([^"]+)"', args)
+                    entries_of_fields.append(Entry(owner=sm.group(1), name=rename.group(1) if rename else fm.group(2),
+                                                   file=file, line=src.count("\n", 0, fm.start()) + 1, guarded=True))
+        field_entries.extend(entries_of_fields)
+    entries: list[Entry] = list(field_entries)
+    for m in re.finditer(r"#\[pyfunction\b[^\]]*\]", masked):
         fn = _FN.search(masked, m.end())
         assert fn is not None, f"{file}: #[pyfunction] without a fn"
         entries.append(_entry(src, masked, src[m.start() : fn.start()], fn.start(), "", file))

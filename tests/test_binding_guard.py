@@ -98,3 +98,27 @@ def test_a_panic_inside_the_guard_is_a_named_error(detached):
 
     with pytest.raises(SimulationError, match="internal error in tbi-core"):
         _core._panic_inside_guard(detached)
+
+
+def test_the_scanner_names_renamed_functions_and_generated_field_getters():
+    src = '''
+#[pyclass(name = "Out", module = "tbi._core", frozen)]
+pub struct PyOut {
+    #[pyo3(get)]
+    pub dt: f64,
+    #[pyo3(get, name = "steps")]
+    n_steps: usize,
+    hidden: u8,
+}
+
+#[pyfunction(name = "simulate")]
+fn simulate_py(py: Python<'_>) -> PyResult<u8> {
+    Ok(1)
+}
+'''
+    entries, classes = scan_source(src)
+    by_name = {e.qualname: e for e in entries}
+    assert classes == {"PyOut": "Out"}
+    assert set(by_name) == {"PyOut.dt", "PyOut.steps", "simulate"}
+    assert by_name["PyOut.dt"].guarded and by_name["PyOut.steps"].guarded  # generated, no body
+    assert not by_name["simulate"].guarded

@@ -1,14 +1,15 @@
 """Type stubs of the compiled core (tbi-core through PyO3). Use the `tbi` package API instead."""
 
 from os import PathLike
-from typing import Any, TypeAlias, final
+from typing import Any, Callable, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
 
 # The compiled classes are final: PyO3 pyclasses without `subclass`.
 
-__all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints",
+__all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "PassageOutput", "VbiOutput",
+           "RunRecord", "BatchSummary",
            "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi",
            "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain",
            "simulate_vbi", "_panic_inside_guard",
@@ -23,6 +24,14 @@ class ModalBridge:
     def __new__(cls, frequencies_hz: npt.NDArray[np.float64], damping: npt.NDArray[np.float64],
                 rails: list[tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64],
                                   npt.NDArray[np.float64] | None]]) -> ModalBridge: ...
+    @staticmethod
+    def from_mode_data(frequencies_hz: npt.NDArray[np.float64], damping: npt.NDArray[np.float64], *,
+                       node_ids: list[int], coords: npt.NDArray[np.float64], uz: npt.NDArray[np.float64],
+                       ry: npt.NDArray[np.float64] | None, rails: list[tuple[str, list[int]]],
+                       source: str) -> ModalBridge:
+        """The rail lines extracted by the core from the 'rail' sets (name, node ids in increasing
+        x): node_ids (n,), coords (n, 3) [m], uz and ry (m, n) (slopes -ry; None: finite
+        differences), damping ratios (m,) [-]; source names the data in messages."""
     @property
     def n_modes(self) -> int: ...
     @property
@@ -49,10 +58,76 @@ class OutputPoints:
 # gamma, beta (Newmark, here and below): gamma >= 1/2, beta > 0; beta < (gamma + 1/2)^2 / 4
 # (e.g. Fox-Goodwin 1/12) only if dt <= 0.9 / (Omega_max sqrt(gamma/2 - beta)) for a bound
 # Omega_max [rad/s] on the highest frequency (bridge modes; VBI: coupled bound), else ValueError.
+@final
+class PassageOutput:
+    """The bridge response of one passage at the output points (moving loads or VBI)."""
+    @property
+    def dt(self) -> float:
+        """Time step [s]."""
+    @property
+    def n_steps(self) -> int:
+        """Number of recorded steps, t = 0, dt, ..."""
+    @property
+    def t_exit(self) -> float:
+        """Time at which the last axle leaves the bridge [s]."""
+    @property
+    def labels(self) -> list[str]:
+        """One label per output point."""
+    @property
+    def displacement(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_points) vertical displacement [m]."""
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_points) vertical velocity [m/s]."""
+    @property
+    def acceleration(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_points) vertical acceleration [m/s²], unfiltered."""
+    @property
+    def q(self) -> npt.NDArray[np.float64] | None:
+        """(n_steps, n_modes) modal coordinates, or None when not recorded."""
+    @property
+    def qd(self) -> npt.NDArray[np.float64] | None:
+        """(n_steps, n_modes) modal velocities, or None when not recorded."""
+    @property
+    def qdd(self) -> npt.NDArray[np.float64] | None:
+        """(n_steps, n_modes) modal accelerations, or None when not recorded."""
+    @property
+    def warnings(self) -> list[tuple[str, str]]:
+        """Code-rule warnings as (code, message)."""
+
+@final
+class VbiOutput:
+    """One VBI passage: the bridge response and the vehicle's."""
+    @property
+    def bridge(self) -> PassageOutput: ...
+    @property
+    def car_body_labels(self) -> list[str]: ...
+    @property
+    def car_body_acceleration(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_car_bodies) vertical acceleration of each car body's reference point [m/s²]."""
+    @property
+    def wheelset_labels(self) -> list[str]: ...
+    @property
+    def wheel_forces(self) -> npt.NDArray[np.float64]:
+        """(n_steps, n_wheelsets, 2) wheel–rail contact forces [N], [right, left]."""
+    @property
+    def static_wheel_loads(self) -> npt.NDArray[np.float64]:
+        """(n_wheelsets, 2) static wheel loads on rigid, level rails [N], [right, left]."""
+    @property
+    def vehicle_displacement(self) -> npt.NDArray[np.float64] | None:
+        """(n_steps, n_vehicle_dofs) vehicle DOF histories when record_vehicle, else None."""
+    @property
+    def vehicle_velocity(self) -> npt.NDArray[np.float64] | None: ...
+    @property
+    def vehicle_acceleration(self) -> npt.NDArray[np.float64] | None: ...
+    @property
+    def irregularity_seed(self) -> int | None:
+        """Seed of a spectral irregularity profile, else None."""
+
 def simulate_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, axle_positions: npt.NDArray[np.float64],
                           axle_loads: npt.NDArray[np.float64], train_name: str, left_rail: str, right_rail: str,
                           left_share: float, speed: float, dt: float, method: str, gamma: float, beta: float,
-                          tail_s: float, record_modal: bool, x_start: float | None) -> dict[str, Any]: ...
+                          tail_s: float, record_modal: bool, x_start: float | None) -> PassageOutput: ...
 
 # ---------------------------------------------------------------- VBI (crates/tbi-py/src/vbi.rs, irregularity.rs)
 
@@ -127,39 +202,70 @@ class VbiTrain:
 def simulate_vbi(bridge: ModalBridge, outputs: OutputPoints, train: VbiTrain, *, left_rail: str, right_rail: str,
                  speed: float, dt: float, gamma: float, beta: float, tail_s: float, x_start: float | None,
                  half_gauge: float, record_modal: bool, record_vehicle: bool,
-                 irregularity: IrregularityProfile | None = None) -> dict[str, Any]:
-    """One VBI passage: bridge arrays as simulate_moving_loads, plus car_body_labels,
-    car_body_acceleration (nt, n_b), wheelset_labels, wheel_forces (nt, n_w, 2) [right, left],
-    static_wheel_loads (n_w, 2), vehicle_displacement/velocity/acceleration (nt, n_v) when
-    record_vehicle, irregularity_seed."""
+                 irregularity: IrregularityProfile | None = None) -> VbiOutput:
+    """One VBI passage: the bridge response (as simulate_moving_loads) and the vehicle's."""
 
 # ---------------------------------------------------------------- sweeps (crates/tbi-py/src/sweep.rs)
 
 #: (name, axle positions behind the first [m], axle loads [N], left rail, right rail, left share).
 _TrainArgs: TypeAlias = tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64], str, str, float]
 
+@final
+class RunRecord:
+    """The peaks of one finished run of a sweep batch."""
+    @property
+    def max_acceleration(self) -> npt.NDArray[np.float64]:
+        """(n_points,) max |a| at each output point [m/s²] (after the low-pass, when one is set)."""
+    @property
+    def max_displacement(self) -> npt.NDArray[np.float64]:
+        """(n_points,) max |w| at each output point [m]."""
+    @property
+    def n_steps(self) -> int: ...
+    @property
+    def t_exit(self) -> float:
+        """Time the last axle leaves the track [s]."""
+    @property
+    def max_car_body_acceleration(self) -> npt.NDArray[np.float64] | None:
+        """VBI: (n_car_bodies,) max |a| of each car body [m/s²]; None for moving loads."""
+    @property
+    def max_wheel_unloading(self) -> npt.NDArray[np.float64] | None:
+        """VBI: (2 n_wheelsets,) max ΔP/P̄ of each wheel (own static load), [wheelset][right, left]."""
+    @property
+    def min_wheel_force(self) -> npt.NDArray[np.float64] | None:
+        """VBI: (2 n_wheelsets,) smallest contact force of each wheel [N]."""
+    @property
+    def car_body_acceleration(self) -> npt.NDArray[np.float64] | None:
+        """VBI with car_body_series=True: (n_steps, n_car_bodies) car-body accelerations [m/s²]."""
+
+@final
+class BatchSummary:
+    """What a sweep batch did."""
+    @property
+    def completed(self) -> int:
+        """Records delivered to on_record."""
+    @property
+    def warnings(self) -> list[tuple[str, str]]:
+        """Code-rule warnings (code, message) of the moving-load kernel; empty for a VBI batch."""
+
 def sweep_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[_TrainArgs],
                        runs: list[tuple[int, float]], dt: float, method: str, gamma: float, beta: float,
                        tail_s: float, x_start: float | None, lowpass_sos: npt.NDArray[np.float64] | None,
-                       n_threads: int | None, on_record: Any) -> dict[str, Any]:
+                       n_threads: int | None, on_record: Callable[[int, RunRecord], object]) -> BatchSummary:
     """A parallel batch of moving-load runs (train index, speed [m/s]); calls
-    on_record(index, max_acceleration (np,), max_displacement (np,), n_steps, t_exit) in the
-    calling thread for each finished run. lowpass_sos: (n_sections, 6) or None. Returns
-    {"completed": int, "warnings": [(code, message)]}. Ctrl-C stops the batch (the runs
-    finished meanwhile are still delivered) and raises KeyboardInterrupt."""
+    on_record(index, record) in the calling thread for each finished run. lowpass_sos:
+    (n_sections, 6) or None. Ctrl-C stops the batch (the runs finished meanwhile are still
+    delivered) and raises KeyboardInterrupt."""
 
 def sweep_vbi(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[VbiTrain],
               profiles: list[IrregularityProfile], left_rail: str, right_rail: str,
               runs: list[tuple[int, float, int]], dt: float, gamma: float, beta: float, tail_s: float,
               x_start: float | None, half_gauge: float, lowpass_sos: npt.NDArray[np.float64] | None,
-              n_threads: int | None, on_record: Any, car_body_series: bool = False) -> dict[str, Any]:
+              n_threads: int | None, on_record: Callable[[int, RunRecord], object],
+              car_body_series: bool = False) -> BatchSummary:
     """A parallel batch of VBI runs (train index, speed [m/s], realisation = index into
-    profiles); calls on_record(index, max_acceleration (np,), max_displacement (np,), n_steps,
-    t_exit, max_car_body_acceleration (n_bodies,), max_wheel_unloading (2 n_wheelsets,),
-    min_wheel_force (2 n_wheelsets,) [N], car_body_acceleration (n_steps, n_bodies) [m/s²] or
-    None) for each finished run; the unloading ΔP/P̄ and the smallest force per wheel in the
-    order of wheel_forces (wheelset, [right, left]); the car-body series only with
-    car_body_series=True. Returns {"completed": int}."""
+    profiles); calls on_record(index, record) for each finished run, the record with its
+    vehicle peaks (per wheel in the order of wheel_forces: wheelset, [right, left]) and the
+    car-body series only with car_body_series=True."""
 
 def quasi_static_peaks(bridge: ModalBridge, outputs: OutputPoints, *, train: _TrainArgs, dx: float,
                        x_start: float | None) -> npt.NDArray[np.float64]:

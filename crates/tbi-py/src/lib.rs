@@ -6,7 +6,9 @@ mod errors;
 mod irregularity;
 mod modal;
 mod options;
+mod output;
 mod passage;
+mod record;
 mod sweep;
 mod vbi;
 
@@ -22,5 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     vbi::register(m)?;
     errors::register(m)?;
     constants::register(m)?;
+    output::register(m)?;
+    record::register(m)?;
     Ok(())
 }
