@@ -1,0 +1,93 @@
+"""tbi's modal VBI engine against the direct all-DOF reference (tests/reference/direct_vbi.py, its
+proofs in tests/test_direct_reference.py) on the bundled 25 m span, no inverse crime: the reference
+never uses modes for the response, nor tbi's rail interpolation, coupling or stepping.
+
+With exact contact kinematics (the wheel following w(x(t), t) + r(x(t)) with its convective
+velocity and acceleration) and all modes to 200 Hz, the engine must match within 0.5 % on the
+30 Hz deck accelerations and the deflections, within 2 % on the 30 Hz dynamic contact force of
+the first wheelset (the numbers of tests/reference/vbi_cases.py), and converge to it as modes are
+added. Until the engine has exact kinematics these are expected failures (strict): today's
+kinematics drop Φ̇ and are measured at +1.7 % (deflection) and −36 % (dynamic contact force) on
+HSLM-A4 at 378 km/h (benches/vbi_reference_table.py).
+"""
+
+import numpy as np
+import pytest
+
+from reference.direct_vbi import TrainMatrices, simulate_direct
+from reference.ss25 import BUNDLED
+from reference.vbi_cases import (CASES, IRREGULAR_CASE, X_START, Case, passage_duration, reduce_reference,
+                                 run_reference, run_tbi)
+
+#: tbi.simulate options that select exact contact kinematics (empty: the engine's default).
+EXACT_KINEMATICS: dict = {}
+
+#: Tolerances of the validation: deck accelerations and deflections 0.5 %, dynamic contact force 2 %.
+TOLERANCE = {"acc_max": 5e-3, "acc_quarter": 5e-3, "acc_mid": 5e-3, "w_quarter": 5e-3, "w_mid": 5e-3,
+             "dyn_contact": 2e-2}
+
+NOT_YET_EXACT = pytest.mark.xfail(strict=True, reason="the VBI engine's contact kinematics drop the convective "
+                                  "terms (Φ̇): deflection +1.7 %, dynamic contact force −36 % on HSLM-A4 at 378 km/h")
+
+ALL_CASES = [*CASES, IRREGULAR_CASE]
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    return tmp_path_factory.mktemp("vbi_reference")
+
+
+@pytest.fixture(scope="module")
+def reference(workdir):
+    cache: dict[str, object] = {}
+
+    def get(case: Case):
+        if case.label not in cache:
+            cache[case.label] = run_reference(case, workdir=workdir)
+        return cache[case.label]
+
+    return get
+
+
+def deviations(case, reference, workdir, max_frequency_hz=200.0):
+    return run_tbi(case, max_frequency_hz=max_frequency_hz, workdir=workdir, **EXACT_KINEMATICS).relative_to(
+        reference(case))
+
+
+@NOT_YET_EXACT
+def test_first_wheelset_contact_force_matches_the_reference():
+    # The fast check of the default suite: HSLM-A4 at 378 km/h while its first wheelset crosses
+    # (0.26 s of the reference; the windowed number does not depend on what comes later).
+    case = CASES[1]
+    train = case.vbi_train()
+    d = simulate_direct(BUNDLED, TrainMatrices.from_vbi_train(train), case.speed, dt=5e-4, t_end=0.26,
+                        x_start=X_START)
+    ref = reduce_reference(d).dyn_contact
+    mine = run_tbi(case, **EXACT_KINEMATICS).dyn_contact
+    assert passage_duration(train, case.speed) > 0.26
+    assert abs(mine / ref - 1) < TOLERANCE["dyn_contact"], (mine, ref)
+
+
+@pytest.mark.slow
+@NOT_YET_EXACT
+@pytest.mark.parametrize("case", ALL_CASES, ids=[c.label for c in ALL_CASES])
+def test_modal_engine_matches_the_direct_reference(case, reference, workdir):
+    dev = deviations(case, reference, workdir)
+    misses = {k: round(v * 100, 3) for k, v in dev.items() if abs(v) >= TOLERANCE[k]}
+    assert not misses, f"{case.label}: off by (%) {misses}"
+
+
+@pytest.mark.slow
+@NOT_YET_EXACT
+@pytest.mark.parametrize("case", CASES, ids=[c.label for c in CASES])
+def test_modal_engine_converges_to_the_reference_as_modes_are_added(case, reference, workdir):
+    # Modes up to 30, 60, 120, 240, 480 Hz: from 120 Hz on every number is within its tolerance,
+    # and the deflection and contact-force errors with 480 Hz are no larger than with 30 Hz.
+    bands = (30.0, 60.0, 120.0, 240.0, 480.0)
+    devs = {band: deviations(case, reference, workdir, band) for band in bands}
+    for band in bands[2:]:
+        misses = {k: round(v * 100, 3) for k, v in devs[band].items() if abs(v) >= TOLERANCE[k]}
+        assert not misses, f"{case.label}, modes ≤ {band:g} Hz: off by (%) {misses}"
+    for key in ("w_mid", "dyn_contact"):
+        assert abs(devs[480.0][key]) <= abs(devs[30.0][key]) + 1e-4, (key, devs)
+    assert np.isfinite([v for d in devs.values() for v in d.values()]).all()
