@@ -54,6 +54,18 @@ def deviations(case, reference, workdir, max_frequency_hz=200.0):
         reference(case))
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("case", CASES, ids=[c.label for c in CASES])
+def test_the_targets_are_reachable_by_a_modal_model_with_exact_kinematics(case, reference, workdir):
+    # The reference's own integration with the deck reduced to its modes ≤ 200 Hz (19 modes, the
+    # position constraint unchanged): what a modal engine with exact kinematics computes. Measured:
+    # deck a and w within 0.09 %, dynamic contact force within 0.2 %; asserted 0.2 % and 0.5 %,
+    # well inside the engine's 0.5 % and 2 %, so those are a fair target for tbi.
+    dev = run_reference(case, workdir=workdir, modes_up_to_hz=200.0).relative_to(reference(case))
+    for key, value in dev.items():
+        assert abs(value) < (5e-3 if key == "dyn_contact" else 2e-3), (case.label, key, value)
+
+
 @NOT_YET_EXACT
 def test_first_wheelset_contact_force_matches_the_reference():
     # The fast check of the default suite: HSLM-A4 at 378 km/h while its first wheelset crosses

@@ -190,19 +190,25 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
                     x_start: float = 0.0, zeta: float = 0.01, half_gauge: float = 0.7175,
                     eccentricity: float = 0.0, irregularity: RailProfile | None = None,
                     damping_matrix: np.ndarray | None = None, record_vehicle: bool = False,
-                    alpha: float = -0.05) -> DirectVbiResult:
+                    alpha: float = -0.05, basis: np.ndarray | None = None) -> DirectVbiResult:
     """One passage, first axle at ``x_start`` (≤ the deck start) at t = 0, constant ``speed`` [m/s].
 
     The train starts in static equilibrium on rigid track (with the irregularity), its bodies at
     rest and its wheelsets moving with the rails (ẋ_w = v r′, ẍ_w = v² r″ at t = 0 only); the deck
     starts at rest and undeformed. ``damping_matrix`` (free DOFs) replaces the modal damping.
+
+    ``basis`` (free DOFs × m, M-orthonormal eigenvectors) is for one check only: the same
+    integration with the deck reduced to those modes (u = Ψ q), i.e. what a modal engine with
+    exact kinematics computes; None (the reference) keeps every FE DOF.
     """
     deck = _Deck(model)
     if x_start > deck.start:
         raise ValueError("direct reference: x_start must not put an axle on the deck at t = 0")
-    n_b = deck.n
     Kb, Mb = deck.K, deck.M
     Cb = modal_damping_matrix(Kb, Mb, zeta) if damping_matrix is None else np.asarray(damping_matrix)
+    if basis is not None:
+        Kb, Mb, Cb = (basis.T @ A @ basis for A in (Kb, Mb, Cb))
+    n_b = Kb.shape[0]
     Kt, Mt, Ct, Pt = train.K, train.M, train.C, train.P
     n_t, n_v, n_ws = Kt.shape[0], train.n_v, train.n_wheelsets
     p = 2 * n_ws
@@ -264,6 +270,12 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
     n_nodes = deck.node_x.size
     wn = deck.w_of_node
     has_w = wn >= 0
+    w_dofs = wn[has_w]
+    w_rows = None if basis is None else basis[w_dofs]
+
+    def nodal(v: np.ndarray) -> np.ndarray:
+        return v[w_dofs] if w_rows is None else w_rows @ v
+
     disp = np.zeros((nt, n_nodes))
     vel = np.zeros((nt, n_nodes))
     acc = np.zeros((nt, n_nodes))
@@ -292,10 +304,16 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
             idx, coef = deck.rows(x_k[on], eccentricity)
             rows = np.stack([2 * on, 2 * on + 1], axis=1).ravel()
             # X = S_b⁻¹ Nᵀ for the rows on the deck (6 non-zeros per row).
-            X = np.einsum("nrj,rj->nr", Sb_inv[:, idx], coef)
-            NX = np.einsum("rj,rjc->rc", coef, X[idx])
+            if basis is None:
+                X = np.einsum("nrj,rj->nr", Sb_inv[:, idx], coef)
+                NX = np.einsum("rj,rjc->rc", coef, X[idx])
+                res[rows] -= np.einsum("rj,rj->r", coef, ub[idx])
+            else:
+                Nq = np.einsum("rj,rjm->rm", coef, basis[idx])
+                X = Sb_inv @ Nq.T
+                NX = Nq @ X
+                res[rows] -= Nq @ ub
             Z[np.ix_(rows, rows)] += NX
-            res[rows] -= np.einsum("rj,rj->r", coef, ub[idx])
             mu = np.linalg.solve(Z, res)      # μ = (1+α) λ
             ub = ub + X @ mu[rows]
             X_prev, rows_prev = X, rows
@@ -310,9 +328,9 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
         at_new = a0 * (ut - yt) - a2 * vt - a3 * at
         vt = vt + dt * ((1 - gamma) * at + gamma * at_new)
         yb, ab, yt, at = ub, ab_new, ut, at_new
-        disp[n, has_w] = yb[wn[has_w]]
-        vel[n, has_w] = vb[wn[has_w]]
-        acc[n, has_w] = ab[wn[has_w]]
+        disp[n, has_w] = nodal(yb)
+        vel[n, has_w] = nodal(vb)
+        acc[n, has_w] = nodal(ab)
         lam[n] = lam_n
         if veh is not None:
             veh[n] = yt

@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+import scipy.linalg as la
 from scipy.interpolate import CubicSpline
 
 import tbi
@@ -145,15 +146,24 @@ def _dynamic_contact(x1: np.ndarray, force: np.ndarray, static: float, dt: float
     return float(np.abs(lowpass(force[win] - static, CUTOFF_HZ, dt)).max())
 
 
-def run_reference(case: Case, *, workdir: Path | None = None, dt: float = DT) -> PassageNumbers:
+def run_reference(case: Case, *, workdir: Path | None = None, dt: float = DT,
+                  modes_up_to_hz: float | None = None) -> PassageNumbers:
+    """The reference's numbers; ``modes_up_to_hz``: the same integration on the deck's modes up to
+    that frequency only (the check that a modal engine with exact kinematics can meet the targets)."""
     train = case.vbi_train()
+    basis = None
+    if modes_up_to_hz is not None:
+        asm = BUNDLED.assemble()
+        free = asm.free
+        w2, psi = la.eigh(asm.K.toarray()[np.ix_(free, free)], asm.M.toarray()[np.ix_(free, free)])
+        basis = psi[:, np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi) <= modes_up_to_hz]
     rails = None
     if case.irregular:
         assert workdir is not None, "an irregular case needs a directory for its profile file"
         rails = _irregular_inputs(case, workdir)[1]
     d = simulate_direct(BUNDLED, TrainMatrices.from_vbi_train(train), case.speed, dt=dt,
                         t_end=passage_duration(train, case.speed), x_start=X_START, zeta=ZETA,
-                        irregularity=rails)
+                        irregularity=rails, basis=basis)
     return reduce_reference(d, dt)
 
 
