@@ -27,7 +27,7 @@ dense eigensolve of the free K, M), i.e. exactly the modal damping ratio ζ of t
 tbi uses, and the same ζ on the modes it leaves out.
 
 Linear algebra: the constant parts S_b = K + a₀M + a₁C (bridge) and S_t (train) are factorised
-once (dense inverses: ~150 and ~200 DOFs, smaller than any sparse overhead); per step only the
+once (dense inverses: ~150 and ~220 DOFs, smaller than any sparse overhead); per step only the
 p × p Schur complement of the constraint rows is formed and solved, the rows of the wheelsets on
 the deck (6 non-zeros each) being the low-rank, moving part.
 
