@@ -16,8 +16,9 @@ import pytest
 
 from reference.direct_vbi import TrainMatrices, simulate_direct
 from reference.ss25 import BUNDLED
-from reference.vbi_cases import (CASES, IRREGULAR_CASE, X_START, Case, passage_duration, reduce_reference,
-                                 run_reference, run_tbi)
+from reference.vbi_cases import (CASES, IRREGULAR_CASE, X_START, Case, irregularity_samples, natural_spline_rails,
+                                 passage_duration, reduce_reference, run_reference, run_tbi)
+from tbi import _core
 
 #: tbi.simulate options that select exact contact kinematics (empty: the engine's default).
 EXACT_KINEMATICS: dict = {}
@@ -52,6 +53,17 @@ def reference(workdir):
 def deviations(case, reference, workdir, max_frequency_hz=200.0):
     return run_tbi(case, max_frequency_hz=max_frequency_hz, workdir=workdir, **EXACT_KINEMATICS).relative_to(
         reference(case))
+
+
+def test_both_sides_read_the_same_irregularity():
+    # The irregular case hands tbi a profile file and the reference scipy's natural cubic spline
+    # of the same samples (the file format's definition): the same rails to round-off.
+    x, zl, zr = irregularity_samples(-50.0, 100.0)
+    right, left = _core.IrregularityProfile.measured(x, zl, zr).evaluate(xq := np.linspace(-40.0, 90.0, 5001))
+    zr_ref, zl_ref = natural_spline_rails(x, zl, zr)(xq)
+    assert np.abs(zl).max() > 1e-3
+    np.testing.assert_allclose(right[:, 0], zr_ref, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(left[:, 0], zl_ref, rtol=0, atol=1e-15)
 
 
 @pytest.mark.slow
