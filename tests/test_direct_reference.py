@@ -79,7 +79,7 @@ def free_decay(s, q0, qd0, om, zeta):
     return q, qd
 
 
-def fryba_midspan(t, x, speed, load, zeta, n_terms=60, length=SPAN.length, ei=EI, m=MASS):
+def fryba_series(t, x, speed, load, zeta, n_terms=60, length=SPAN.length, ei=EI, m=MASS):
     """Frýba's series (Vibration of Solids and Structures under Moving Loads, 1972, §1.3) with
     modal damping: w = Σ_j φ_j(x) q_j, φ_j = √(2/mL) sin(jπx/L), q̈ + 2ζω q̇ + ω² q = −P φ_j(vt)
     while the force is on the span, free vibration after; each q_j in closed form.
@@ -116,15 +116,20 @@ def test_a_moving_force_matches_frybas_series(speed):
     model = ss25_model()
     dt = 2.5e-4
     t_end = SPAN.length / speed + 1.0
-    d = simulate_direct(model, one_force_train(190e3), speed, dt=dt, t_end=t_end, x_start=0.0)
+    d = simulate_direct(model, one_force_train(190e3), speed, dt=dt, t_end=t_end, x_start=0.0, record_deck=True)
     i = d.node(12.5)
-    w_ref, a_ref = fryba_midspan(d.t, 12.5, speed, 190e3, 0.01)
+    w_ref, a_ref = fryba_series(d.t, 12.5, speed, 190e3, 0.01)
     peak = np.abs(w_ref).max()
     assert np.abs(d.displacement[:, i] - w_ref).max() < 2e-4 * peak
     a_fe, a_cf = lowpass(d.acceleration[:, i], 30.0, dt), lowpass(a_ref, 30.0, dt)
     a_peak = np.abs(a_cf).max()
     assert abs(np.abs(a_fe).max() / a_peak - 1) < 1e-4
     assert np.abs(a_fe - a_cf)[400:-400].max() < 5e-3 * a_peak
+    # A point between nodes through the element's shape functions (a sensor anywhere): same bound.
+    w_between, _ = d.deck_response(10.1)
+    w_ref_between, _ = fryba_series(d.t, 10.1, speed, 190e3, 0.01)
+    assert not np.any(np.abs(d.node_x - 10.1) < 1e-3)
+    assert np.abs(w_between - w_ref_between).max() < 2e-4 * np.abs(w_ref_between).max()
     # The contact force is the load plus 1 kg × ẅ while on the span (the slope kink at the exit
     # bearing gives the 1 kg a velocity jump, a decaying ±30 N after it).
     np.testing.assert_allclose(d.contact[d.wheel_x[:, 0] < SPAN.length, 0, 0], 190e3, rtol=1e-4)

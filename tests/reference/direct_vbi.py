@@ -109,7 +109,9 @@ class DirectVbiResult:
     contact : (nt, n_w, 2) −λ: (F_z [N], M_x [N·m]) of every wheelset, compression positive;
     wheel_forces : (nt, n_w, 2) per wheel (right, left) [N];
     static_wheel_loads : (n_w, 2) the wheel forces of the static state on rigid level rails [N];
-    wheel_x : (nt, n_w) wheelset positions [m]; vehicle : (nt, n_t) train DOFs, if recorded.
+    wheel_x : (nt, n_w) wheelset positions [m]; vehicle : (nt, n_t) train DOFs, if recorded;
+    deck_state : (displacement, acceleration) of every free deck DOF, (nt, n) each, if recorded
+        (for :meth:`deck_response` between nodes and off the axis).
     """
 
     t: np.ndarray
@@ -122,6 +124,17 @@ class DirectVbiResult:
     static_wheel_loads: np.ndarray
     wheel_x: np.ndarray
     vehicle: np.ndarray | None
+    deck_state: tuple[np.ndarray, np.ndarray] | None = None
+    deck: "_Deck | None" = None
+
+    def deck_response(self, x: float, y: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(uz, üz) histories of the deck point (x, y): w + y θx through the element's shape
+        functions (a sensor anywhere). Needs ``record_deck=True``."""
+        if self.deck_state is None or self.deck is None:
+            raise ValueError("deck_response needs simulate_direct(..., record_deck=True)")
+        idx, coef = self.deck.rows(np.array([float(x)]), float(y))
+        u, a = self.deck_state
+        return u[:, idx[0]] @ coef[0], a[:, idx[0]] @ coef[0]
 
     def node(self, x: float) -> int:
         hits = np.flatnonzero(np.abs(self.node_x - x) < 1e-9 * max(1.0, abs(x)))
@@ -189,7 +202,7 @@ class _Deck:
 def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt: float, t_end: float,
                     x_start: float = 0.0, zeta: float = 0.01, half_gauge: float = 0.7175,
                     eccentricity: float = 0.0, irregularity: RailProfile | None = None,
-                    damping_matrix: np.ndarray | None = None, record_vehicle: bool = False,
+                    damping_matrix: np.ndarray | None = None, record_vehicle: bool = False, record_deck: bool = False,
                     alpha: float = -0.05, basis: np.ndarray | None = None) -> DirectVbiResult:
     """One passage, first axle at ``x_start`` (≤ the deck start) at t = 0, constant ``speed`` [m/s].
 
@@ -286,6 +299,10 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
     veh = np.zeros((nt, n_t)) if record_vehicle else None
     if veh is not None:
         veh[0] = yt
+    if record_deck and basis is not None:
+        raise ValueError("record_deck needs the full deck (basis=None)")
+    deck_u = np.zeros((nt, n_b)) if record_deck else None
+    deck_a = np.zeros((nt, n_b)) if record_deck else None
 
     for n in range(1, nt):
         t = n * dt
@@ -334,12 +351,15 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
         lam[n] = lam_n
         if veh is not None:
             veh[n] = yt
+        if deck_u is not None and deck_a is not None:
+            deck_u[n], deck_a[n] = yb, ab
 
     contact = -lam.reshape(nt, n_ws, 2)
     return DirectVbiResult(t=np.arange(nt) * dt, node_x=deck.node_x, displacement=disp, velocity=vel,
                            acceleration=acc, contact=contact, wheel_forces=_wheel_forces(contact, b),
                            static_wheel_loads=_wheel_forces(static_contact[None], b)[0], wheel_x=xs,
-                           vehicle=veh)
+                           vehicle=veh, deck_state=None if deck_u is None or deck_a is None else (deck_u, deck_a),
+                           deck=deck)
 
 
 def _wheel_forces(contact: np.ndarray, half_gauge: float) -> np.ndarray:
