@@ -32,6 +32,7 @@ QUANTITIES = {
     "w_quarter": ("w at L/4 [mm]", 1e3),
     "w_mid": ("w at L/2 [mm]", 1e3),
     "dyn_contact": ("dyn. contact force, wheelset 1, 30 Hz [kN]", 1e-3),
+    "dyn_contact_unfiltered": ("the same unfiltered (information) [kN]", 1e-3),
 }
 
 

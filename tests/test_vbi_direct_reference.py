@@ -74,8 +74,8 @@ def test_the_targets_are_reachable_by_a_modal_model_with_exact_kinematics(case, 
     # deck a and w within 0.09 %, dynamic contact force within 0.2 %; asserted 0.2 % and 0.5 %,
     # well inside the engine's 0.5 % and 2 %, so those are a fair target for tbi.
     dev = run_reference(case, workdir=workdir, modes_up_to_hz=200.0).relative_to(reference(case))
-    for key, value in dev.items():
-        assert abs(value) < (5e-3 if key == "dyn_contact" else 2e-3), (case.label, key, value)
+    for key in TOLERANCE:
+        assert abs(dev[key]) < (5e-3 if key == "dyn_contact" else 2e-3), (case.label, key, dev[key])
 
 
 @NOT_YET_EXACT
@@ -97,7 +97,7 @@ def test_first_wheelset_contact_force_matches_the_reference():
 @pytest.mark.parametrize("case", ALL_CASES, ids=[c.label for c in ALL_CASES])
 def test_modal_engine_matches_the_direct_reference(case, reference, workdir):
     dev = deviations(case, reference, workdir)
-    misses = {k: round(v * 100, 3) for k, v in dev.items() if abs(v) >= TOLERANCE[k]}
+    misses = {k: round(dev[k] * 100, 3) for k in TOLERANCE if abs(dev[k]) >= TOLERANCE[k]}
     assert not misses, f"{case.label}: off by (%) {misses}"
 
 
@@ -110,7 +110,7 @@ def test_modal_engine_converges_to_the_reference_as_modes_are_added(case, refere
     bands = (30.0, 60.0, 120.0, 240.0, 480.0)
     devs = {band: deviations(case, reference, workdir, band) for band in bands}
     for band in bands[2:]:
-        misses = {k: round(v * 100, 3) for k, v in devs[band].items() if abs(v) >= TOLERANCE[k]}
+        misses = {k: round(devs[band][k] * 100, 3) for k in TOLERANCE if abs(devs[band][k]) >= TOLERANCE[k]}
         assert not misses, f"{case.label}, modes ≤ {band:g} Hz: off by (%) {misses}"
     for key in ("w_mid", "dyn_contact"):
         assert abs(devs[480.0][key]) <= abs(devs[30.0][key]) + 1e-4, (key, devs)

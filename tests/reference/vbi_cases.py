@@ -10,7 +10,10 @@ Numbers of one run (:class:`PassageNumbers`):
 * ``dyn_contact``: max |F − P̄| of the first wheelset (sum of its two wheels) while it is on the
   span (entry to just before the exit bearing, where the deck's slope kink gives the wheelset a
   velocity jump that a rigid contact turns into an impulse), low-passed at 30 Hz like the deck
-  accelerations [N].
+  accelerations [N];
+* ``dyn_contact_unfiltered``: the same without the low-pass, for information only: it carries the
+  ringing of the deck's high FE modes that each wheelset rolling onto the deck excites, which no
+  modal model resolves, and it moves by 4 % between dt = 0.5 and 0.0625 ms [N].
 
 Both runs: the first axle at the span's start at t = 0, dt = 0.5 ms (the reference is converged to
 1e-4 there, tests/test_direct_reference.py), until the last axle has left plus 1 s. tbi gets all the
@@ -75,6 +78,7 @@ class PassageNumbers:
     w_quarter: float
     w_mid: float
     dyn_contact: float
+    dyn_contact_unfiltered: float
 
     def relative_to(self, ref: "PassageNumbers") -> dict[str, float]:
         mine, theirs = asdict(self), asdict(ref)
@@ -138,12 +142,16 @@ def reduce_reference(d: DirectVbiResult, dt: float = DT) -> PassageNumbers:
                           w_quarter=float(np.abs(d.displacement[:, iq]).max()),
                           w_mid=float(np.abs(d.displacement[:, im]).max()),
                           dyn_contact=_dynamic_contact(d.wheel_x[:, 0], d.contact[:, 0, 0],
-                                                       d.static_wheel_loads[0].sum(), dt))
+                                                       d.static_wheel_loads[0].sum(), dt),
+                          dyn_contact_unfiltered=_dynamic_contact(d.wheel_x[:, 0], d.contact[:, 0, 0],
+                                                                  d.static_wheel_loads[0].sum(), dt, None))
 
 
-def _dynamic_contact(x1: np.ndarray, force: np.ndarray, static: float, dt: float) -> float:
+def _dynamic_contact(x1: np.ndarray, force: np.ndarray, static: float, dt: float,
+                     cutoff_hz: float | None = CUTOFF_HZ) -> float:
     win = (x1 >= 0.0) & (x1 < SPAN.length)
-    return float(np.abs(lowpass(force[win] - static, CUTOFF_HZ, dt)).max())
+    dynamic = force[win] - static
+    return float(np.abs(dynamic if cutoff_hz is None else lowpass(dynamic, cutoff_hz, dt)).max())
 
 
 def run_reference(case: Case, *, workdir: Path | None = None, dt: float = DT,
@@ -191,8 +199,10 @@ def run_tbi(case: Case, *, max_frequency_hz: float = 200.0, workdir: Path | None
     iq, im = int(np.argmin(np.abs(xs - QUARTER))), int(np.argmin(np.abs(xs - MID)))
     acc, disp = np.asarray(r.acceleration), np.asarray(r.displacement)
     forces = r.vehicle.wheel_forces[:, 0].sum(axis=1)
+    x1 = X_START + case.speed * np.asarray(r.t)
+    static = float(r.vehicle.static_wheel_loads[0].sum())
     return PassageNumbers(acc_max=float(np.abs(acc).max()), acc_quarter=float(np.abs(acc[:, iq]).max()),
                           acc_mid=float(np.abs(acc[:, im]).max()), w_quarter=float(np.abs(disp[:, iq]).max()),
                           w_mid=float(np.abs(disp[:, im]).max()),
-                          dyn_contact=_dynamic_contact(X_START + case.speed * np.asarray(r.t), forces,
-                                                       float(r.vehicle.static_wheel_loads[0].sum()), dt))
+                          dyn_contact=_dynamic_contact(x1, forces, static, dt),
+                          dyn_contact_unfiltered=_dynamic_contact(x1, forces, static, dt, None))
