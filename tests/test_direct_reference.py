@@ -194,3 +194,50 @@ def test_average_acceleration_diverges_on_the_constraint(a4):
     _, tm = a4
     d = simulate_direct(ss25_model(), tm, 378 / 3.6, dt=5e-4, t_end=0.6, x_start=0.0, alpha=0.0)
     assert np.abs(d.contact[:, 0, 0]).max() > 100 * d.static_wheel_loads[0].sum()
+
+
+def braking_force_modal(t, x_eval, speed, deceleration, load, zeta, n_modes=10, length=SPAN.length, ei=EI, m=MASS):
+    """The moving force under constant braking on the exact sine modes of the simply supported
+    beam, integrated by scipy's Radau (rtol 1e-8): w at x_eval [m]."""
+    from scipy.integrate import solve_ivp
+
+    j = np.arange(1, n_modes + 1)
+    om = (j * np.pi / length) ** 2 * math.sqrt(ei / m)
+    norm = math.sqrt(2 / (m * length))
+    t_stop = speed / deceleration
+
+    def position(s):
+        s = min(s, t_stop)
+        return speed * s - 0.5 * deceleration * s * s
+
+    def rhs(s, y):
+        q, qd = y[:n_modes], y[n_modes:]
+        x = position(s)
+        force = -load * norm * np.sin(j * np.pi * x / length) if 0 <= x <= length else 0.0
+        return np.concatenate([qd, force - 2 * zeta * om * qd - om**2 * q])
+
+    jac = np.block([[np.zeros((n_modes, n_modes)), np.eye(n_modes)],
+                    [-np.diag(om**2), -np.diag(2 * zeta * om)]])
+    sol = solve_ivp(rhs, (0.0, t[-1]), np.zeros(2 * n_modes), method="Radau", jac=jac, t_eval=t, rtol=1e-8,
+                    atol=1e-10, max_step=1e-2)
+    return norm * np.sin(j * np.pi * x_eval / length) @ sol.y[:n_modes]
+
+
+@pytest.mark.slow
+def test_a_braking_force_matches_the_modal_ode_and_stops_at_the_static_deflection():
+    # 190 kN entering at 30 m/s, braking at 20 m/s², at rest at x = 22.5 m after 1.5 s, then
+    # 1 s more. The speed varies, so the v̇ terms of the contact kinematics matter; the position
+    # constraint carries them without being told. Against the modal ODE (10 sine modes, Radau):
+    # midspan w 5e-4 of the peak (measured 1.4e-4, mostly the 10-mode truncation); the final
+    # deflection is the closed-form static one within 2e-2 (measured 6.3e-3, the ODE 6.2e-3:
+    # the free vibration left after 1 s at ζ = 1 %).
+    model = ss25_model()
+    dt = 2.5e-4
+    d = simulate_direct(model, one_force_train(190e3), 30.0, dt=dt, t_end=2.5, x_start=0.0, deceleration=20.0)
+    assert abs(d.wheel_x[-1, 0] - 22.5) < 1e-12
+    i = d.node(12.5)
+    w_ref = braking_force_modal(d.t, 12.5, 30.0, 20.0, 190e3, 0.01)
+    peak = np.abs(w_ref).max()
+    assert np.abs(d.displacement[:, i] - w_ref).max() < 5e-4 * peak
+    static = point_load_deflection(12.5, 22.5, 190e3)
+    assert abs(d.displacement[-1, i] / static - 1) < 2e-2

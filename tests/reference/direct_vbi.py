@@ -203,8 +203,11 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
                     x_start: float = 0.0, zeta: float = 0.01, half_gauge: float = 0.7175,
                     eccentricity: float = 0.0, irregularity: RailProfile | None = None,
                     damping_matrix: np.ndarray | None = None, record_vehicle: bool = False, record_deck: bool = False,
-                    alpha: float = -0.05, basis: np.ndarray | None = None) -> DirectVbiResult:
-    """One passage, first axle at ``x_start`` (≤ the deck start) at t = 0, constant ``speed`` [m/s].
+                    alpha: float = -0.05, basis: np.ndarray | None = None,
+                    deceleration: float = 0.0) -> DirectVbiResult:
+    """One passage, first axle at ``x_start`` (≤ the deck start) at t = 0, ``speed`` [m/s] at t = 0,
+    constant unless ``deceleration`` [m/s²] > 0 (braking: x = x_start + v t − d t²/2 until the train
+    stops, then at rest; the exact kinematics then include the v̇ terms by construction too).
 
     The train starts in static equilibrium on rigid track (with the irregularity), its bodies at
     rest and its wheelsets moving with the rails (ẋ_w = v r′, ẍ_w = v² r″ at t = 0 only); the deck
@@ -273,8 +276,15 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
     else:
         cp = cpp = np.zeros(p)
     vt[n_v:] = speed * cp
+    if deceleration < 0:
+        raise ValueError("deceleration must be >= 0 (braking)")
+    t_stop = np.inf if deceleration == 0 else speed / deceleration
+
+    def travelled(t: float) -> float:
+        s = min(t, t_stop)
+        return speed * s - 0.5 * deceleration * s * s
     mkkt = np.block([[Mt, E.T], [E, np.zeros((p, p))]])
-    sol = la.solve(mkkt, np.concatenate([Pt - Kt @ yt - Ct @ vt, speed**2 * cpp]))
+    sol = la.solve(mkkt, np.concatenate([Pt - Kt @ yt - Ct @ vt, speed**2 * cpp - deceleration * cp]))
     at, lam0 = sol[:n_t], sol[n_t:]
     yb, vb, ab = np.zeros(n_b), np.zeros(n_b), np.zeros(n_b)
     lam_prev, X_prev, rows_prev = lam0, None, None
@@ -306,7 +316,7 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
 
     for n in range(1, nt):
         t = n * dt
-        x_k = x_start + speed * t - rel
+        x_k = x_start + travelled(t) - rel
         xs[n] = x_k
         # HHT-α: M a_{n+1} + (1+α) f_{n+1} − α f_n = 0, f = C v + K y + Bᵀλ − F; the previous
         # constraint force B_nᵀλ_n enters as −α S⁻¹ B_nᵀ λ_n (X_prev = S_b⁻¹ N_nᵀ on the deck).
