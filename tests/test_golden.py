@@ -9,6 +9,10 @@ series (the round-off of a reordered sum). `tbi run` with VBI trains was a seria
 passages when these were committed and now runs in the sweep's lane kernel; its lanes do the
 single passage's operations, so it is held to the same 1e-12.
 
+The VBI cases were recorded with the contact kinematics of seed 002 (Φ̇ neglected) and pin
+that option (``kinematics="seed002"``, ``[solver] kinematics``); the default exact kinematics
+has its own cases (``*_exact``), recorded when it was added (proof: tests/test_vbi_kinematics.py).
+
 Bless (only for an intended, explained change): ``TBI_BLESS_GOLDEN=1 pytest tests/test_golden.py``.
 """
 
@@ -98,17 +102,19 @@ def test_tlm_deck_axis(bridge):
     _check("tlm_newmark_deck_axis", _passage(r))
 
 
-def test_vbi_irregular_midspan(bridge):
+@pytest.mark.parametrize("kinematics", ["seed002", "exact"])
+def test_vbi_irregular_midspan(bridge, kinematics):
     r = _quiet(tbi.simulate, bridge.with_modes(cutoff="en1990"), tbi.trains.hslm_a(1, model="vbi"),
                speed_kmh=324.0, outputs="midspan", x_start=-15.0, lowpass_hz="en1990",
-               irregularity=tbi.track.Irregularity("claus-schiehlen", seed=1))
-    _check("vbi_hslm_a1_rough_midspan", _passage(r))
+               irregularity=tbi.track.Irregularity("claus-schiehlen", seed=1), kinematics=kinematics)
+    _check("vbi_hslm_a1_rough_midspan" + ("_exact" if kinematics == "exact" else ""), _passage(r))
 
 
-def test_vbi_smooth_deck_axis(bridge):
+@pytest.mark.parametrize("kinematics", ["seed002", "exact"])
+def test_vbi_smooth_deck_axis(bridge, kinematics):
     r = _quiet(tbi.simulate, bridge, tbi.trains.renfe_s102(model="vbi"), speed_kmh=236.0, outputs="deck_axis",
-               record_vehicle=False)
-    _check("vbi_s102_smooth_deck_axis", _passage(r))
+               record_vehicle=False, kinematics=kinematics)
+    _check("vbi_s102_smooth_deck_axis" + ("_exact" if kinematics == "exact" else ""), _passage(r))
 
 
 def test_tlm_sweep(bridge):
@@ -172,8 +178,9 @@ def test_tbi_run_tlm(tmp_path):
     _check("tbi_run_tlm", _summary_numbers(out))
 
 
-def test_tbi_run_vbi(tmp_path):
-    path = _scenario(tmp_path, '''
+@pytest.mark.parametrize("kinematics", ["seed002", "exact"])
+def test_tbi_run_vbi(tmp_path, kinematics):
+    path = _scenario(tmp_path, f'''
         [trains]
         names = ["HSLM-A1", "RENFE-S102"]
         model = "vbi"
@@ -185,7 +192,8 @@ def test_tbi_run_vbi(tmp_path):
         approach_m = 15.0
         [solver]
         tail_s = 0.5
+        kinematics = "{kinematics}"
     ''')
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "-q"]) == 0
-    _check("tbi_run_vbi", _summary_numbers(out))
+    _check("tbi_run_vbi" + ("_exact" if kinematics == "exact" else ""), _summary_numbers(out))

@@ -3,7 +3,8 @@ independent solution: the same modal equations integrated by scipy's solve_ivp (
 rtol 1e-10) inside the test.
 
 Model (seed 002 Eqs. 5–8 for one body on one spring–dashpot over one wheelset, wheelset
-following the rail, Φ̇ neglected as in seed 002):
+following the rail, Φ̇ neglected as in seed 002, so the engine runs with
+``kinematics="seed002"``; the exact kinematics are checked in tests/test_vbi_kinematics.py):
 
     m_s z̈_s + c (ż_s − ż_w) + k (z_s − z_w) = −m_s g
     (I + m_w ψψᵀ) q̈ = −ψ [m_w g − c (ż_s − ż_w) − k (z_s − z_w)] − C q̇ − K q,
@@ -91,7 +92,8 @@ def test_sprung_mass_matches_solve_ivp_at_second_order(beam):
     speed = 40.0
     errors = []
     for dt in (1e-3, 5e-4):
-        r = tbi.simulate(beam, sprung_mass(), speed_m_s=speed, outputs=[L / 2], dt=dt, tail_s=0.5)
+        r = tbi.simulate(beam, sprung_mass(), speed_m_s=speed, outputs=[L / 2], dt=dt, tail_s=0.5,
+                         kinematics="seed002")
         w_ref, a_ref, f_ref = reference(r.t, speed)
         force = r.vehicle.wheel_forces.sum(axis=2)[:, 0]
         weight = (BODY + WHEEL) * G

@@ -12,7 +12,7 @@ __all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "simu
            "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi", "quasi_static_peaks_py",
            "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain", "simulate_vbi_py",
            "simulate_vbi", "_panic_inside_guard",
-           "STANDARD_HALF_GAUGE_M", "DEFAULT_DAMPING_RATIO", "en1990_cutoff_hz"]
+           "STANDARD_HALF_GAUGE_M", "DEFAULT_DAMPING_RATIO", "CONTACT_KINEMATICS", "en1990_cutoff_hz"]
 
 __version__: str
 
@@ -129,11 +129,13 @@ class VbiTrain:
 def simulate_vbi(bridge: ModalBridge, outputs: OutputPoints, train: VbiTrain, *, left_rail: str, right_rail: str,
                  speed: float, dt: float, gamma: float, beta: float, tail_s: float, x_start: float | None,
                  half_gauge: float, record_modal: bool, record_vehicle: bool,
-                 irregularity: IrregularityProfile | None = None) -> dict[str, Any]:
+                 irregularity: IrregularityProfile | None = None, kinematics: str = "exact") -> dict[str, Any]:
     """One VBI passage: bridge arrays as simulate_moving_loads, plus car_body_labels,
     car_body_acceleration (nt, n_b), wheelset_labels, wheel_forces (nt, n_w, 2) [right, left],
     static_wheel_loads (n_w, 2), vehicle_displacement/velocity/acceleration (nt, n_v) when
-    record_vehicle, irregularity_seed."""
+    record_vehicle, irregularity_seed, kinematics. kinematics: one of CONTACT_KINEMATICS
+    ("exact": the wheels follow the deflected rail with its convective terms; "seed002":
+    Φ̇ neglected)."""
 
 simulate_vbi_py = simulate_vbi
 
@@ -156,14 +158,15 @@ def sweep_vbi(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[VbiTra
               profiles: list[IrregularityProfile], left_rail: str, right_rail: str,
               runs: list[tuple[int, float, int]], dt: float, gamma: float, beta: float, tail_s: float,
               x_start: float | None, half_gauge: float, lowpass_sos: npt.NDArray[np.float64] | None,
-              n_threads: int | None, on_record: Any, car_body_series: bool = False) -> dict[str, Any]:
+              n_threads: int | None, on_record: Any, car_body_series: bool = False,
+              kinematics: str = "exact") -> dict[str, Any]:
     """A parallel batch of VBI runs (train index, speed [m/s], realisation = index into
     profiles); calls on_record(index, max_acceleration (np,), max_displacement (np,), n_steps,
     t_exit, max_car_body_acceleration (n_bodies,), max_wheel_unloading (2 n_wheelsets,),
     min_wheel_force (2 n_wheelsets,) [N], car_body_acceleration (n_steps, n_bodies) [m/s²] or
     None) for each finished run; the unloading ΔP/P̄ and the smallest force per wheel in the
     order of wheel_forces (wheelset, [right, left]); the car-body series only with
-    car_body_series=True. Returns {"completed": int}."""
+    car_body_series=True; kinematics as simulate_vbi. Returns {"completed": int}."""
 
 def quasi_static_peaks(bridge: ModalBridge, outputs: OutputPoints, *, train: _TrainArgs, dx: float,
                        x_start: float | None) -> npt.NDArray[np.float64]:
@@ -183,6 +186,8 @@ def _panic_inside_guard(detached: bool) -> None:
 STANDARD_HALF_GAUGE_M: float
 #: Modal damping ratio used when none is given [-] (the low end of EN 1991-2 Table 6.6).
 DEFAULT_DAMPING_RATIO: float
+#: The names of the wheel–rail contact kinematics of the VBI engine, default first.
+CONTACT_KINEMATICS: list[str]
 
 def en1990_cutoff_hz(frequencies_hz: list[float]) -> float:
     """max(30 Hz, 1.5 f1, f3) of the frequencies [Hz], in any order (EN 1990 A2.4.4.2.1)."""

@@ -36,7 +36,8 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
              method: str = "newmark", gamma: float = 0.5, beta: float = 0.25, tail_s: float = 1.0,
              track: Track | None = None, x_start: float | None = None, lowpass_hz: float | str | None = None,
              record_modal: bool = False, model: str | None = None, irregularity=None,
-             half_gauge_m: float | None = None, record_vehicle: bool = True) -> PassageResult:
+             half_gauge_m: float | None = None, record_vehicle: bool = True,
+             kinematics: str | None = None) -> PassageResult:
     """Simulate one passage of ``train`` over ``bridge``: moving axle loads (TLM) or a
     multibody train coupled to the bridge (VBI).
 
@@ -79,6 +80,9 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
         0.7175 m.
     record_vehicle : VBI only: keep the vehicle DOF histories x_v, ẋ_v, ẍ_v in
         ``result.vehicle`` (car-body accelerations and wheel forces are always kept).
+    kinematics : VBI only: how the wheels follow the deflected rail. ``"exact"`` (default):
+        ẇ = Φξ̇ + vΦ′ξ + vr′, ẅ = Φξ̈ + 2vΦ′ξ̇ + v²Φ″ξ + v²r″; ``"seed002"``: the convective
+        bridge terms vΦ′ξ, 2vΦ′ξ̇ + v²Φ″ξ dropped (seed 002 Eq. 6). docs/vbi-coupling.md §2.
 
     Returns
     -------
@@ -98,7 +102,9 @@ def simulate(bridge: Bridge, train, *, speed_kmh: float | None = None, speed_m_s
         return simulate_vbi(bridge, train, speed_m_s=v, outputs=outputs, dt=dt, gamma=gamma, beta=beta,
                             tail_s=tail_s, track=track, x_start=x_start, lowpass_hz=lowpass_hz,
                             record_modal=record_modal, irregularity=irregularity, half_gauge_m=half_gauge_m,
-                            record_vehicle=record_vehicle)
+                            record_vehicle=record_vehicle, kinematics="exact" if kinematics is None else kinematics)
+    if kinematics is not None:
+        raise ValueError("kinematics: the wheel–rail contact kinematics need model='vbi' and a multibody train")
     if irregularity is not None:
         raise ValueError("irregularity: track irregularities act through the wheelsets; they need model='vbi' "
                          "and a multibody train")

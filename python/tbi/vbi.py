@@ -74,11 +74,12 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
                  gamma: float = 0.5, beta: float = 0.25, tail_s: float = 1.0, track: Track | None = None,
                  x_start: float | None = None, lowpass_hz: float | str | None = None, record_modal: bool = False,
                  irregularity: Irregularity | None = None, half_gauge_m: float | None = None,
-                 record_vehicle: bool = True) -> PassageResult:
+                 record_vehicle: bool = True, kinematics: str = "exact") -> PassageResult:
     """One VBI passage; see :func:`tbi.simulate` for the parameters (``speed_m_s`` in m/s).
 
     ``half_gauge_m``: l_v/2 [m]; default from the track's rail lines
-    (:func:`track_half_gauge`). ``record_vehicle``: keep x_v, ẋ_v, ẍ_v.
+    (:func:`track_half_gauge`). ``record_vehicle``: keep x_v, ẋ_v, ẍ_v. ``kinematics``:
+    ``"exact"`` or ``"seed002"`` (``tbi._core.CONTACT_KINEMATICS``; docs/vbi-coupling.md §2).
     """
     core_train = getattr(train, "_core", None)
     if not isinstance(core_train, _core.VbiTrain):
@@ -96,7 +97,7 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
         bridge._core, points, core_train, left_rail=track.left, right_rail=track.right, speed=float(speed_m_s),
         dt=float(dt), gamma=float(gamma), beta=float(beta), tail_s=float(tail_s), x_start=x_start,
         half_gauge=half, record_modal=record_modal or lowpass_hz is not None, record_vehicle=record_vehicle,
-        irregularity=profile)
+        irregularity=profile, kinematics=str(kinematics))
     for code, message in raw["warnings"]:
         _warnings.warn(f"[{code}] {message}", TbiWarning, stacklevel=3)
     acc, acc_raw, cutoff = raw["acceleration"], None, None
@@ -134,6 +135,7 @@ def simulate_vbi(bridge: Bridge, train, *, speed_m_s: float, outputs=None, dt: f
         "bridge_source": bridge.source,
         "irregularity": None if irregularity is None else irregularity.describe(),
         "irregularity_seed": raw["irregularity_seed"],
+        "kinematics": raw["kinematics"],
     }
     return PassageResult(
         t=np.arange(n) * dt, labels=list(raw["labels"]), displacement=raw["displacement"],

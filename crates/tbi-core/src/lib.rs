@@ -43,7 +43,9 @@ pub mod vehicle;
 pub use error::{Error, Result};
 
 // The facade: what an embedding tool needs (see the crate README).
-pub use coupling::{simulate_vbi, VbiOptions, VbiResponse, VbiTrain, VehicleHistory};
+pub use coupling::{
+    simulate_vbi, ContactKinematics, VbiOptions, VbiResponse, VbiTrain, VehicleHistory,
+};
 pub use integrate::Method;
 pub use irregularity::{
     spectral_profile, IrregularityProfile, SpectralProfileOptions, TrackSpectra,

@@ -11,6 +11,11 @@
 //!   acceleration and Fox–Goodwin (β = 1/12);
 //! - VBI sweep records of five runs (stepped four at a time in lanes).
 //!
+//! The cases above were recorded with the contact kinematics of seed 002 (Φ̇ neglected) and
+//! pin that option (`ContactKinematics::Seed002`). The default, exact kinematics, has its own
+//! cases (`*_exact`), recorded when it was added (its proof: tests/test_vbi_kinematics.py,
+//! crates/tbi-core/tests/vbi_kinematics.rs).
+//!
 //! Each case is reduced to its full history at one point (every 5th step), per-point peaks and
 //! root-mean-square values, and the vehicle's car-body accelerations and wheel forces (peaks,
 //! RMS and the first wheel's history). A value matches when it equals the committed one to
@@ -27,7 +32,7 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 
-use tbi_core::coupling::{simulate_vbi, VbiOptions, VbiResponse, VbiTrain};
+use tbi_core::coupling::{simulate_vbi, ContactKinematics, VbiOptions, VbiResponse, VbiTrain};
 use tbi_core::integrate::Method;
 use tbi_core::irregularity::{
     spectral_profile, IrregularityProfile, SpectralProfileOptions, TrackSpectra,
@@ -158,6 +163,16 @@ fn tlm(outputs: &str, method: Method) -> Golden {
 }
 
 fn vbi(train: &str, irregular: bool, beta: f64, outputs: &str) -> Golden {
+    vbi_with(train, irregular, beta, outputs, ContactKinematics::Seed002)
+}
+
+fn vbi_with(
+    train: &str,
+    irregular: bool,
+    beta: f64,
+    outputs: &str,
+    kinematics: ContactKinematics,
+) -> Golden {
     let d = deck();
     let points = if outputs == "deck" { &d.deck } else { &d.one };
     let profile = if irregular {
@@ -167,7 +182,8 @@ fn vbi(train: &str, irregular: bool, beta: f64, outputs: &str) -> Golden {
     };
     let opts = VbiOptions::default()
         .with_beta(beta)
-        .with_x_start(Some(-15.0));
+        .with_x_start(Some(-15.0))
+        .with_kinematics(kinematics);
     let r = simulate_vbi(
         &d.bridge,
         &vbi_train(train),
@@ -227,14 +243,16 @@ fn tlm_sweep() -> Golden {
     g
 }
 
-fn vbi_sweep() -> Golden {
+fn vbi_sweep(kinematics: ContactKinematics) -> Golden {
     let d = deck();
     let trains = vec![
         Arc::new(vbi_train("HSLM-A1")),
         Arc::new(vbi_train("RENFE-S102")),
     ];
     let profiles = vec![Arc::new(IrregularityProfile::zero()), Arc::new(rough())];
-    let opts = VbiOptions::default().with_x_start(Some(-15.0));
+    let opts = VbiOptions::default()
+        .with_x_start(Some(-15.0))
+        .with_kinematics(kinematics);
     let kernel =
         VbiSweep::new(&d.bridge, &d.deck, &trains, &profiles, d.track, &opts, None).unwrap();
     let list = runs(&[
@@ -414,11 +432,55 @@ fn vbi_conventional_smooth_1_point() {
 
 #[test]
 fn vbi_sweep_records() {
-    check("vbi_sweep", vbi_sweep(), |name| {
+    check("vbi_sweep", vbi_sweep(ContactKinematics::Seed002), |name| {
         if name.contains("vehicle") {
             2e-6
         } else {
             1e-9
         }
     });
+}
+
+#[test]
+fn vbi_articulated_smooth_75_points_exact() {
+    check(
+        "vbi_hslm_a10_smooth_75_exact",
+        vbi_with("HSLM-A10", false, 0.25, "deck", ContactKinematics::Exact),
+        |_| ROUND_OFF,
+    );
+}
+
+#[test]
+fn vbi_regular_irregular_1_point_exact() {
+    check(
+        "vbi_s102_rough_1_exact",
+        vbi_with("RENFE-S102", true, 0.25, "one", ContactKinematics::Exact),
+        |_| ROUND_OFF,
+    );
+}
+
+#[test]
+fn vbi_articulated_irregular_1_point_fox_goodwin_exact() {
+    check(
+        "vbi_hslm_a10_rough_1_fg_exact",
+        vbi_with(
+            "HSLM-A10",
+            true,
+            1.0 / 12.0,
+            "one",
+            ContactKinematics::Exact,
+        ),
+        |_| ROUND_OFF,
+    );
+}
+
+/// The lane records of the exact option equal single runs bit for bit (the lanes are the
+/// single-run stepper), so they are held to round-off.
+#[test]
+fn vbi_sweep_records_exact() {
+    check(
+        "vbi_sweep_exact",
+        vbi_sweep(ContactKinematics::Exact),
+        |_| ROUND_OFF,
+    );
 }

@@ -1,11 +1,14 @@
 //! A sprung mass crossing a simply supported beam: the coupled Newmark engine against an
 //! independent integration of the same modal equations (classical RK4 with a 25–50× finer
-//! step, `common::vbi::sprung_mass_reference`), and the order of convergence in dt.
+//! step, `common::vbi::sprung_mass_reference`), and the order of convergence in dt. The
+//! reference is written with seed 002's kinematics (Φ̇ neglected), so the engine runs with
+//! `ContactKinematics::Seed002`; the exact kinematics have their own independent reference
+//! (Lagrange's equations, tests/test_vbi_kinematics.py).
 
 mod common;
 
 use common::vbi::{rel_error, sprung_mass_reference, SprungMass, SsBeam, G};
-use tbi_core::coupling::{simulate_vbi, VbiOptions, VbiResponse};
+use tbi_core::coupling::{simulate_vbi, ContactKinematics, VbiOptions, VbiResponse};
 use tbi_core::irregularity::IrregularityProfile;
 use tbi_core::passage::Track;
 
@@ -14,7 +17,10 @@ const RK4_STEP: f64 = 2e-5;
 fn run(beam: &SsBeam, sm: &SprungMass, speed: f64, dt: f64) -> VbiResponse {
     let bridge = beam.bridge(0.25);
     let outputs = beam.outputs(&bridge, &[beam.length / 2.0]);
-    let opts = VbiOptions::default().with_dt(dt).with_tail_s(0.5);
+    let opts = VbiOptions::default()
+        .with_dt(dt)
+        .with_tail_s(0.5)
+        .with_kinematics(ContactKinematics::Seed002);
     simulate_vbi(
         &bridge,
         &sm.train(),

@@ -25,6 +25,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "DEFAULT_DAMPING_RATIO",
         tbi_core::modal::DEFAULT_DAMPING_RATIO,
     )?;
+    m.add(
+        "CONTACT_KINEMATICS",
+        tbi_core::coupling::ContactKinematics::NAMES.to_vec(),
+    )?;
     m.add_function(wrap_pyfunction!(en1990_cutoff_hz, m)?)?;
     Ok(())
 }

@@ -17,7 +17,7 @@ use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tbi_core::coupling::VbiOptions;
+use tbi_core::coupling::{ContactKinematics, VbiOptions};
 use tbi_core::integrate::Method;
 use tbi_core::passage::{PassageOptions, Track};
 use tbi_core::sweep::{
@@ -295,7 +295,7 @@ fn sweep_moving_loads<'py>(
 #[pyfunction]
 #[pyo3(signature = (bridge, outputs, *, trains, profiles, left_rail, right_rail, runs, dt, gamma, beta,
                     tail_s, x_start, half_gauge, lowpass_sos, n_threads, on_record,
-                    car_body_series=false))]
+                    car_body_series=false, kinematics="exact"))]
 #[allow(clippy::too_many_arguments)]
 fn sweep_vbi<'py>(
     py: Python<'py>,
@@ -316,6 +316,7 @@ fn sweep_vbi<'py>(
     n_threads: Option<usize>,
     on_record: Bound<'py, PyAny>,
     car_body_series: bool,
+    kinematics: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let b = &bridge.inner;
     let track = Track::new(
@@ -330,7 +331,8 @@ fn sweep_vbi<'py>(
         .with_beta(beta)
         .with_tail_s(tail_s)
         .with_x_start(x_start)
-        .with_half_gauge(half_gauge);
+        .with_half_gauge(half_gauge)
+        .with_kinematics(ContactKinematics::from_name(kinematics).map_err(|e| to_py(py, e))?);
     let filter = lowpass_from(py, lowpass_sos)?;
     let specs: Vec<RunSpec> = runs
         .iter()

@@ -9,7 +9,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tbi_core::coupling::{simulate_vbi, VbiOptions, VbiTrain};
+use tbi_core::coupling::{simulate_vbi, ContactKinematics, VbiOptions, VbiTrain};
 use tbi_core::irregularity::IrregularityProfile;
 use tbi_core::passage::Track;
 use tbi_core::vehicle::data_file::{catalogue, parse_train_file};
@@ -300,7 +300,8 @@ impl PyVbiTrain {
 /// Simulates one VBI passage; returns a dict of arrays and metadata.
 #[pyfunction]
 #[pyo3(signature = (bridge, outputs, train, *, left_rail, right_rail, speed, dt, gamma, beta, tail_s,
-                    x_start, half_gauge, record_modal, record_vehicle, irregularity=None))]
+                    x_start, half_gauge, record_modal, record_vehicle, irregularity=None,
+                    kinematics="exact"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_vbi_py<'py>(
     py: Python<'py>,
@@ -319,6 +320,7 @@ fn simulate_vbi_py<'py>(
     record_modal: bool,
     record_vehicle: bool,
     irregularity: Option<&PyIrregularityProfile>,
+    kinematics: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let b = &bridge.inner;
     let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
@@ -331,7 +333,8 @@ fn simulate_vbi_py<'py>(
         .with_x_start(x_start)
         .with_half_gauge(half_gauge)
         .with_record_modal(record_modal)
-        .with_record_vehicle(record_vehicle);
+        .with_record_vehicle(record_vehicle)
+        .with_kinematics(ContactKinematics::from_name(kinematics).map_err(|e| to_py(py, e))?);
     let profile: Arc<IrregularityProfile> = irregularity
         .map(|p| p.inner.clone())
         .unwrap_or_else(|| Arc::new(IrregularityProfile::zero()));
@@ -395,6 +398,7 @@ fn simulate_vbi_py<'py>(
             .into_pyarray(py),
     )?;
     d.set_item("irregularity_seed", r.irregularity_seed)?;
+    d.set_item("kinematics", opts.kinematics.name())?;
     let warnings: Vec<(&str, String)> = r
         .bridge
         .warnings

@@ -4,7 +4,8 @@ execution. Layout: docs/sweeps.md; a scenario (docs/formats.md, "Scenario files"
 schema, and its own spellings are read too: ``[trains] model`` for ``[solver] model``,
 ``[track] irregularity/seed/band_m/profile`` for the ``[irregularity]`` table, ``[track]
 approach_m`` (the first axle starts that far before the track) for ``[solver] x_start``,
-``[track] half_gauge_m`` and ``[results] histories``. Paths are relative to the file; errors
+``[track] half_gauge_m`` and ``[results] histories``. ``[solver] kinematics`` (VBI only) is the
+wheel–rail contact kinematics, ``"exact"`` (default) or ``"seed002"``. Paths are relative to the file; errors
 name the file, the line and the field.
 """
 
@@ -19,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _core
 from .._files.toml import TomlFile
 from ..codes import COMFORT_LEVELS
 from ..errors import ScenarioError
@@ -34,7 +36,7 @@ KNOWN = {
     "track": {"left", "right", "irregularity", "seed", "band_m", "profile", "approach_m", "half_gauge_m"},
     "trains": {"names", "files", "model"},
     "speeds": {"values_kmh", "start_kmh", "stop_kmh", "step_kmh"},
-    "solver": {"model", "dt", "method", "tail_s", "gamma", "beta", "x_start", "half_gauge_m"},
+    "solver": {"model", "dt", "method", "tail_s", "gamma", "beta", "x_start", "half_gauge_m", "kinematics"},
     "outputs": {"points", "lowpass_hz"},
     "irregularity": {"realisations", "seed", "spectrum", "band_m", "harmonics", "grid_spacing_m", "file"},
     "check": {"track", "limit_m_s2", "statistic", "comfort"},
@@ -87,6 +89,9 @@ class SweepConfig:
     seed: int = 0
     irregularity: Irregularity | None = None
     half_gauge_m: float | None = None
+    #: VBI: the wheel–rail contact kinematics (``[solver] kinematics``, one of
+    #: ``tbi._core.CONTACT_KINEMATICS``).
+    kinematics: str = "exact"
     track_type: str = "ballasted"
     limit_m_s2: float | None = None
     statistic: str = "max"
@@ -250,6 +255,11 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
                       f"{solver['method']!r}", "solver", "method")
     track = doc.get("track", {})
     half_gauge_m = _half_gauge(r, solver, track, model)
+    if model == "tlm" and "kinematics" in solver:
+        raise r.error("moving loads (model \"tlm\") have no wheelsets: kinematics is for model \"vbi\"",
+                      "solver", "kinematics")
+    kinematics = r.choice(solver, "solver", "kinematics", tuple(_core.CONTACT_KINEMATICS),
+                          _core.CONTACT_KINEMATICS[0])
     tail = r.number(solver, "solver", "tail_s", positive=False, default=1.0)
     if tail < 0:
         raise r.error("must be >= 0 [s]", "solver", "tail_s")
@@ -292,6 +302,7 @@ def load_sweep_config(path: str | os.PathLike) -> SweepConfig:
         seed=r.integer(irr, "irregularity", "seed", minimum=0, default=0),
         irregularity=_track_irregularity(r, track, irr, model, base),
         half_gauge_m=half_gauge_m,
+        kinematics=kinematics,
         track_type=r.choice(check, "check", "track", ("ballasted", "slab"), "ballasted"),
         limit_m_s2=r.number(check, "check", "limit_m_s2"),
         # Over irregularity realisations the check takes the 95 % quantile unless told otherwise

@@ -58,7 +58,8 @@ def make_plan(cfg: SweepConfig, bridges: dict | None = None) -> SweepPlan:
             jobs[src.name] = VbiJob.from_bridge(bridge, trains, max_speed_kmh=float(np.max(cfg.speeds_kmh)),
                                                 outputs=cfg.points or None, track=track, solver=solver,
                                                 irregularity=cfg.irregularity, realisations=cfg.realisations,
-                                                half_gauge_m=cfg.half_gauge_m, name=src.name)
+                                                half_gauge_m=cfg.half_gauge_m, name=src.name,
+                                                kinematics=cfg.kinematics)
         else:
             jobs[src.name] = TlmJob.from_bridge(bridge, trains, outputs=cfg.points or None, track=track,
                                                 solver=solver, name=src.name)
@@ -274,7 +275,8 @@ def assemble(plan: SweepPlan, name: str, read: Callable[[RunKey], dict], *, stat
         meta["newmark_gamma_beta"] = [job.solver.gamma, job.solver.beta]
     if vbi:
         meta.update(irregularity=None if job.irregularity is None else job.irregularity.describe(),
-                    irregularity_seeds=job.seeds(), half_gauge_m=compiled.half_gauge_m)
+                    irregularity_seeds=job.seeds(), half_gauge_m=compiled.half_gauge_m,
+                    kinematics=job.kinematics)
         if n_r == 1:
             meta["vehicle"] = vehicle_indices([[runs[i][j][0] for j in range(n_v)] for i in range(n_t)])
     return SpeedSweep(train_names=[t.name for t in job.trains], speeds_kmh=np.asarray(plan.speeds_kmh),

@@ -27,7 +27,8 @@ def train_model(trains: Sequence) -> str:
 def sweep_speeds(bridge: Bridge, trains: Sequence, speeds_kmh: Sequence[float], *, outputs=None,
                  progress: Callable[[int, int], None] | None = None, n_threads: int | None = None,
                  track: Track | None = None, model: str | None = None, irregularity: Irregularity | None = None,
-                 half_gauge_m: float | None = None, sperling: bool = True, **simulate_options) -> SpeedSweep:
+                 half_gauge_m: float | None = None, sperling: bool = True, kinematics: str | None = None,
+                 **simulate_options) -> SpeedSweep:
     """Simulate every train at every speed [km/h]; the peaks at the outputs.
 
     The runs go to the Rust core in parallel on ``n_threads`` threads (default: all cores) and
@@ -38,7 +39,8 @@ def sweep_speeds(bridge: Bridge, trains: Sequence, speeds_kmh: Sequence[float], 
     The model follows the trains (or ``model``): moving loads (:class:`tbi.trains.AxleTrain`),
     whose peaks equal those of :func:`tbi.simulate` to rounding (1e-12); or multibody trains
     (:class:`tbi.trains.VbiTrain`, Newmark only) coupled to the bridge over ``irregularity``
-    (None: smooth rails) with half gauge ``half_gauge_m`` [m] (default from the track), run
+    (None: smooth rails) with half gauge ``half_gauge_m`` [m] (default from the track) and the
+    contact ``kinematics`` of :func:`tbi.simulate` (default ``"exact"``), run
     four at a time in the lane kernel (:class:`tbi.sweep.VbiJob`): peaks equal to those of
     :func:`tbi.simulate` to 1e-9 (deck) and 2e-6 (vehicle) relative. A VBI sweep adds the
     vehicle peaks (:attr:`SpeedSweep.vehicle`) and the indices of each run in
@@ -62,10 +64,11 @@ def sweep_speeds(bridge: Bridge, trains: Sequence, speeds_kmh: Sequence[float], 
     job: TlmJob | VbiJob
     if model == "vbi":
         job = VbiJob.from_bridge(bridge, trains, max_speed_kmh=float(speeds.max()), outputs=outputs, track=track,
-                                 solver=solver, irregularity=irregularity, half_gauge_m=half_gauge_m)
+                                 solver=solver, irregularity=irregularity, half_gauge_m=half_gauge_m,
+                                 kinematics="exact" if kinematics is None else kinematics)
     else:
-        if irregularity is not None or half_gauge_m is not None:
-            raise ValueError("irregularity, half_gauge_m: track irregularities and wheelsets need model='vbi' "
+        if irregularity is not None or half_gauge_m is not None or kinematics is not None:
+            raise ValueError("irregularity, half_gauge_m, kinematics: track irregularities and wheelsets need model='vbi' "
                              "and multibody trains")
         job = TlmJob.from_bridge(bridge, trains, outputs=outputs, track=track, solver=solver)
     plan = SweepPlan(jobs={job.name: job}, speeds_kmh=[float(v) for v in speeds], realisations=1, model=model)

@@ -109,6 +109,8 @@ class VbiJob:
     max_speed_kmh: float
     half_gauge_m: float | None = None
     use_rotations: bool = True
+    #: The wheel–rail contact kinematics, one of ``tbi._core.CONTACT_KINEMATICS``.
+    kinematics: str = "exact"
     name: str = "bridge"
     _digest: str | None = field(default=None, repr=False, compare=False)
 
@@ -125,7 +127,8 @@ class VbiJob:
     def from_bridge(cls, bridge: Bridge, trains: Sequence, *, max_speed_kmh: float, outputs=None,
                     track: Track | None = None, solver: SolverOptions = SolverOptions(),
                     irregularity: Irregularity | None = None, realisations: int = 1,
-                    half_gauge_m: float | None = None, name: str | None = None) -> "VbiJob":
+                    half_gauge_m: float | None = None, name: str | None = None,
+                    kinematics: str = "exact") -> "VbiJob":
         """The job of ``trains`` (tbi.trains.VbiTrain or VbiTrainSpec) over ``bridge`` as it is."""
         track = track or bridge.default_track()
         specs = [t if isinstance(t, VbiTrainSpec) else VbiTrainSpec.of(t) for t in trains]
@@ -136,7 +139,7 @@ class VbiJob:
         return cls(modes=bridge.modes, damping=np.asarray(bridge.damping, float), mode_index=bridge.mode_index,
                    outputs=None if outputs is None else list(outputs), track=track, trains=specs, solver=solver,
                    irregularity=irregularity, realisations=int(realisations), max_speed_kmh=float(max_speed_kmh),
-                   half_gauge_m=half_gauge_m, use_rotations=bridge._use_rotations,
+                   half_gauge_m=half_gauge_m, use_rotations=bridge._use_rotations, kinematics=str(kinematics),
                    name=name or (bridge.source or "bridge"))
 
     def seeds(self) -> list[int | None]:
@@ -171,7 +174,7 @@ class VbiJob:
                      "outputs": self.outputs, "track": self.track, "trains": trains,
                      "solver": self.solver.as_dict(), "irregularity": irr, "realisations": self.realisations,
                      "max_speed_kmh": self.max_speed_kmh, "half_gauge_m": self.half_gauge_m,
-                     "use_rotations": self.use_rotations})
+                     "use_rotations": self.use_rotations, "kinematics": self.kinematics})
             self._digest = h.hexdigest()
         return self._digest
 
@@ -288,4 +291,5 @@ def run_vbi_runs(compiled: CompiledVbiJob, runs: Sequence[tuple[int, float, int]
         compiled.bridge._core, compiled.points, trains=compiled.core_trains, profiles=compiled.profiles,
         left_rail=job.track.left, right_rail=job.track.right, runs=core_runs, dt=float(s.dt), gamma=float(s.gamma),
         beta=float(s.beta), tail_s=float(s.tail_s), x_start=s.x_start, half_gauge=compiled.half_gauge_m,
-        lowpass_sos=compiled.sos, n_threads=n_threads, on_record=deliver, car_body_series=bool(sperling))
+        lowpass_sos=compiled.sos, n_threads=n_threads, on_record=deliver, car_body_series=bool(sperling),
+        kinematics=job.kinematics)

@@ -55,7 +55,9 @@ pub mod vehicle_operators;
 pub use frequency_bound::CoupledFrequencyBound;
 pub use newmark::NewmarkConstants;
 pub use operators::CoupledOperators;
-pub use passage::{simulate_vbi, VbiOptions, VbiResponse, VehicleHistory, STANDARD_HALF_GAUGE};
+pub use passage::{
+    simulate_vbi, ContactKinematics, VbiOptions, VbiResponse, VehicleHistory, STANDARD_HALF_GAUGE,
+};
 pub use stepper::{LaneRun, LaneStepper, RunGeometry, VbiStepper};
 pub use vbi_train::VbiTrain;
 pub use vehicle_operators::VehicleOperators;

@@ -20,10 +20,55 @@ use crate::rules::{check_run, recommended_dt, Warning};
 /// (DESIGN.md; seed 002 Table 4).
 pub const STANDARD_HALF_GAUGE: f64 = 0.7175;
 
+/// How the wheels follow the deflected rail (docs/vbi-coupling.md §2).
+///
+/// A wheel at x(t) on the rail w_c = Φ(x) ξ + r(x) moves with
+/// ẇ_c = Φ ξ̇ + v Φ′ ξ + v r′ and ẅ_c = Φ ξ̈ + 2 v Φ′ ξ̇ + (v² Φ″ + v̇ Φ′) ξ + v² r″.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContactKinematics {
+    /// All the terms above (v̇ = 0: the passage runs at constant speed). The convective
+    /// bridge terms v Φ′ ξ and 2 v Φ′ ξ̇ + v² Φ″ ξ enter each step from the Newmark predictor
+    /// of the modal state (docs/vbi-coupling.md §2, "Exact contact kinematics").
+    #[default]
+    Exact,
+    /// Seed 002 Eq. 6: ẋ_w = Φ ξ̇ + v r′, ẍ_w = Φ ξ̈ + v² r″ (the change of the mode shapes
+    /// under a moving wheel, Φ̇, neglected).
+    Seed002,
+}
+
+impl ContactKinematics {
+    /// The names accepted by [`ContactKinematics::from_name`], default first.
+    pub const NAMES: [&'static str; 2] = ["exact", "seed002"];
+
+    /// `"exact"` or `"seed002"`.
+    ///
+    /// # Errors
+    /// `InvalidParameter` naming the accepted values for any other name.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "exact" => Ok(Self::Exact),
+            "seed002" => Ok(Self::Seed002),
+            other => Err(Error::invalid(
+                "kinematics",
+                format!("{other:?}"),
+                "must be \"exact\" or \"seed002\"",
+            )),
+        }
+    }
+
+    /// The name [`ContactKinematics::from_name`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::Seed002 => "seed002",
+        }
+    }
+}
+
 /// Options of one VBI passage. `Default`: dt = 1 ms, average acceleration (γ = 1/2,
-/// β = 1/4), 1 s tail, first axle at the start of the track, standard gauge; neither the
-/// vehicle DOF histories nor the modal coordinates are kept (car-body accelerations and
-/// wheel forces always are).
+/// β = 1/4), 1 s tail, first axle at the start of the track, standard gauge, exact contact
+/// kinematics; neither the vehicle DOF histories nor the modal coordinates are kept
+/// (car-body accelerations and wheel forces always are).
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct VbiOptions {
@@ -47,6 +92,8 @@ pub struct VbiOptions {
     /// Keep x_v, ẋ_v, ẍ_v of every vehicle DOF (n_steps × n_v each; 14 MB for HSLM-A10
     /// over 6.6 s at 1 ms).
     pub record_vehicle: bool,
+    /// The wheel–rail kinematics ([`ContactKinematics::Exact`] by default).
+    pub kinematics: ContactKinematics,
 }
 
 impl Default for VbiOptions {
@@ -60,6 +107,7 @@ impl Default for VbiOptions {
             half_gauge: STANDARD_HALF_GAUGE,
             record_modal: false,
             record_vehicle: false,
+            kinematics: ContactKinematics::Exact,
         }
     }
 }
@@ -120,6 +168,13 @@ impl VbiOptions {
     #[must_use]
     pub fn with_record_vehicle(mut self, record_vehicle: bool) -> Self {
         self.record_vehicle = record_vehicle;
+        self
+    }
+
+    /// Sets `kinematics` (the wheel–rail contact kinematics).
+    #[must_use]
+    pub fn with_kinematics(mut self, kinematics: ContactKinematics) -> Self {
+        self.kinematics = kinematics;
         self
     }
 }
@@ -393,6 +448,7 @@ pub(crate) fn plan_run<'a>(
         front_at_start: front0,
         speed,
         half_gauge: opts.half_gauge,
+        kinematics: opts.kinematics,
     };
     Ok(RunPlan {
         newmark,

@@ -26,6 +26,33 @@ pub struct RailTable {
 pub struct RailPoint {
     segment: usize,
     w: [f64; 4],
+    /// Local coordinate (x − x_i)/h in the segment and its length h (for the derivatives).
+    s: f64,
+    h: f64,
+}
+
+impl RailPoint {
+    /// The weights of dψ/dx and d²ψ/dx² of the same cubic Hermite basis: ψ′ is continuous
+    /// (quadratic per segment), ψ″ linear per segment and in general discontinuous at the
+    /// nodes.
+    #[inline]
+    fn derivative_weights(&self) -> ([f64; 4], [f64; 4]) {
+        let (s, h) = (self.s, self.h);
+        let s2 = s * s;
+        let slope = [
+            (6.0 * s2 - 6.0 * s) / h,
+            3.0 * s2 - 4.0 * s + 1.0,
+            (6.0 * s - 6.0 * s2) / h,
+            3.0 * s2 - 2.0 * s,
+        ];
+        let curvature = [
+            (12.0 * s - 6.0) / (h * h),
+            (6.0 * s - 4.0) / h,
+            (6.0 - 12.0 * s) / (h * h),
+            (6.0 * s - 2.0) / h,
+        ];
+        (slope, curvature)
+    }
 }
 
 impl RailTable {
@@ -69,7 +96,36 @@ impl RailTable {
                 -2.0 * s3 + 3.0 * s2,
                 h * (s3 - s2),
             ],
+            s,
+            h,
         })
+    }
+
+    /// `[ψ′·a, ψ′·b, ψ″·a]` at `point` (Σ over the modes of the derivatives of the Hermite
+    /// interpolant weighted by `a` or `b`; zeros off the line): the nodal vectors of the
+    /// segment are dotted with `a` and `b` once, then weighted.
+    #[inline]
+    pub fn derivative_dots(&self, point: Option<RailPoint>, a: &[f64], b: &[f64]) -> [f64; 3] {
+        let Some(p) = point else {
+            return [0.0; 3];
+        };
+        let n = self.n_modes;
+        let (a, b) = (&a[..n], &b[..n]);
+        let mut da = [0.0; 4];
+        let mut db = [0.0; 4];
+        for (k, basis) in self.basis(p.segment).into_iter().enumerate() {
+            let basis = &basis[..n];
+            let (mut sa, mut sb) = (0.0, 0.0);
+            for j in 0..n {
+                sa += basis[j] * a[j];
+                sb += basis[j] * b[j];
+            }
+            (da[k], db[k]) = (sa, sb);
+        }
+        let (slope, curvature) = p.derivative_weights();
+        let weigh =
+            |w: [f64; 4], d: [f64; 4]| w[0] * d[0] + w[1] * d[1] + w[2] * d[2] + w[3] * d[3];
+        [weigh(slope, da), weigh(slope, db), weigh(curvature, da)]
     }
 
     /// The four nodal vectors (value_i, slope_i, value_{i+1}, slope_{i+1}) of a segment.
@@ -166,6 +222,11 @@ pub struct RailPairTable {
 }
 
 impl RailPairTable {
+    /// The half-sum and difference tables.
+    pub fn tables(&self) -> (&RailTable, &RailTable) {
+        (&self.half_sum, &self.diff)
+    }
+
     /// `None` unless both tables have exactly the same nodes.
     pub fn new(right: &RailTable, left: &RailTable) -> Option<Self> {
         if right.x != left.x || right.n_modes != left.n_modes {

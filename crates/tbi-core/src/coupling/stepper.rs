@@ -51,6 +51,7 @@ use nalgebra::{DMatrix, DVector};
 use super::kernels;
 use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
+use super::passage::ContactKinematics;
 use super::rail_table::{bounce_row, wheelset_rows, RailPairTable, RailTable};
 use super::run_value::{Lanes, RunValue, LANES};
 use super::vbi_train::VbiTrain;
@@ -72,6 +73,8 @@ pub struct RunGeometry<'a> {
     pub speed: f64,
     /// Half the distance between the wheel–rail contact points, l_v/2 \[m\].
     pub half_gauge: f64,
+    /// How the wheels follow the deflected rail.
+    pub kinematics: ContactKinematics,
 }
 
 /// Wheelsets `first..last` are on the bridge: xa <= front − d_k <= xb (distances ascending).
@@ -213,6 +216,10 @@ struct Run<'a> {
     geo: RunGeometry<'a>,
     profile: &'a IrregularityProfile,
     irregular: bool,
+    /// Exact contact kinematics: the convective bridge terms are added to [T η̇; T η̈].
+    convective: bool,
+    /// The run's [T η; T η̇; T η̈] can be non-zero (irregular or convective).
+    uses_eta: bool,
     /// Position of the front at the current step [m].
     front: f64,
     /// The segment of each wheelset on the right and left rail tables.
@@ -245,10 +252,14 @@ struct Run<'a> {
 
 impl<'a> Run<'a> {
     fn new(geo: RunGeometry<'a>, profile: &'a IrregularityProfile, n_ws: usize) -> Self {
+        let irregular = !matches!(profile.metadata(), ProfileMetadata::Zero);
+        let convective = geo.kinematics == ContactKinematics::Exact;
         Run {
             geo,
             profile,
-            irregular: !matches!(profile.metadata(), ProfileMetadata::Zero),
+            irregular,
+            convective,
+            uses_eta: irregular || convective,
             front: geo.front_at_start,
             cursors: vec![[0, 0]; n_ws],
             active: (0, 0),
@@ -325,6 +336,8 @@ pub struct VbiStepper<'a, V: RunValue = f64> {
     row_scratch: Vec<f64>,
     /// One lane's λ and Φ_a ξ (batches only).
     lane_scratch: Vec<f64>,
+    /// One lane's Newmark predictor of ξ and ξ̇ at t_{n+1} (2 n_m), for the convective terms.
+    predictor: Vec<f64>,
     // work vectors
     /// [u_v; w_v] (2 n_v).
     uw_v: Vec<V>,
@@ -581,7 +594,7 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             right: RailTable::new(geo.right),
             left: RailTable::new(geo.left),
             pair: RailPairTable::new(&RailTable::new(geo.right), &RailTable::new(geo.left)),
-            irregular: runs.iter().any(|r| r.irregular),
+            irregular: runs.iter().any(|r| r.uses_eta),
             runs,
             step: 0,
             p: 0,
@@ -601,6 +614,7 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             phi_scaled: zeros(n_m * n_w),
             row_scratch: vec![0.0; batch(4 * V::WIDTH * n_m)],
             lane_scratch: vec![0.0; batch(2 * n_w)],
+            predictor: vec![0.0; 2 * n_m],
             uw_v: zeros(2 * n_v),
             u_b: zeros(n_m),
             w_b: zeros(n_m),
@@ -676,6 +690,12 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             self.set_active(l, first, last)?;
         }
         let run = &self.runs[l];
+        if run.convective && !run.irregular {
+            // (add_convective_terms adds this step's terms to zeros.)
+            for e in &mut self.eta {
+                *e.lane_mut(l) = 0.0;
+            }
+        }
         if run.irregular {
             let (n_w, inv_lv) = (self.ops.n_w, 0.5 / run.geo.half_gauge);
             for (k, &[dz, dr]) in self.wheelset_dofs.iter().enumerate() {
@@ -826,6 +846,82 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
         }
     }
 
+    /// The convective terms of the exact contact kinematics at t_{n+1}, added to T η̇ and
+    /// T η̈ of the contact rows of every run that has them: `v Φ′ ξ*` and
+    /// `2 v Φ′ ξ̇* + v² Φ″ ξ*` (constant speed, v̇ = 0), with Φ′, Φ″ the derivatives of the
+    /// rail lines' Hermite interpolation at the wheel and ξ* = ξ + h ξ̇ + h²/2 ξ̈,
+    /// ξ̇* = ξ̇ + h ξ̈ the Newmark predictor from t_n (errors O(h³), O(h²): the step stays
+    /// second order, docs/vbi-coupling.md §2). Lane by lane in scalar arithmetic, so a lane
+    /// gives its single run's bits.
+    #[inline(always)]
+    fn add_convective_terms(&mut self) {
+        let h = self.ops.newmark.h;
+        let (n_m, n_w) = (self.ops.n_m, self.ops.n_w);
+        let Self {
+            runs,
+            right,
+            left,
+            pair,
+            distances,
+            wheelset_dofs,
+            xi,
+            vi,
+            ai,
+            eta,
+            predictor,
+            single_rail,
+            ..
+        } = self;
+        let (pred, rate) = predictor.split_at_mut(n_m);
+        for (l, run) in runs.iter_mut().enumerate() {
+            if !run.convective || run.frozen || run.active.0 == run.active.1 {
+                continue;
+            }
+            for j in 0..n_m {
+                let (x, v, a) = (xi[j].lane(l), vi[j].lane(l), ai[j].lane(l));
+                pred[j] = x + h * v + 0.5 * h * h * a;
+                rate[j] = v + h * a;
+            }
+            let (v, inv_lv) = (run.geo.speed, 0.5 / run.geo.half_gauge);
+            for k in run.active.0..run.active.1 {
+                let x = run.front - distances[k];
+                let [cr, cl] = &mut run.cursors[k];
+                // [ψ′·ξ*, ψ′·ξ̇*, ψ″·ξ*] of the z row and of the θx row.
+                let (z, t) = if *single_rail {
+                    (
+                        right.derivative_dots(right.locate(x, cr), pred, rate),
+                        [0.0; 3],
+                    )
+                } else if let Some(pair) = pair {
+                    let (half_sum, diff) = pair.tables();
+                    let at = right.locate(x, cr);
+                    let d = diff.derivative_dots(at, pred, rate);
+                    (
+                        half_sum.derivative_dots(at, pred, rate),
+                        d.map(|d| d * inv_lv),
+                    )
+                } else {
+                    let r = right.derivative_dots(right.locate(x, cr), pred, rate);
+                    let lf = left.derivative_dots(left.locate(x, cl), pred, rate);
+                    (
+                        [0, 1, 2].map(|i| 0.5 * (r[i] + lf[i])),
+                        [0, 1, 2].map(|i| (lf[i] - r[i]) * inv_lv),
+                    )
+                };
+                let [dz, dr] = wheelset_dofs[k];
+                let rows: &[(usize, [f64; 3])] = if *single_rail {
+                    &[(dz, z)]
+                } else {
+                    &[(dz, z), (dr, t)]
+                };
+                for &(dof, [slope, slope_rate, curvature]) in rows {
+                    *eta[n_w + dof].lane_mut(l) += v * slope;
+                    *eta[2 * n_w + dof].lane_mut(l) += 2.0 * v * slope_rate + v * v * curvature;
+                }
+            }
+        }
+    }
+
     /// Advances the state from step n to n + 1 (a batch: every lane still moving; the others
     /// are integrated at their frozen positions and their results are not read).
     ///
@@ -866,6 +962,7 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             }
         }
         self.pad_rows();
+        self.add_convective_terms();
         let ops = self.ops;
         let nk = ops.newmark;
         let (n_v, n_w, n_m, p) = (ops.n_v, ops.n_w, ops.n_m, self.p);
@@ -937,7 +1034,7 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             let pl = run.dofs.len();
             let dofs = &run.dofs[..pl];
             let (history_span, dot_span) = (&run.history_span[..pl + 1], &run.dot_span[..pl]);
-            let eta = run.irregular.then_some(&self.eta[..]);
+            let eta = run.uses_eta.then_some(&self.eta[..]);
             let mut row_start = 0;
             for r in 0..pl {
                 let d = dofs[r];
