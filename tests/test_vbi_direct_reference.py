@@ -2,13 +2,14 @@
 proofs in tests/test_direct_reference.py) on the bundled 25 m span, no inverse crime: the reference
 never uses modes for the response, nor tbi's rail interpolation, coupling or stepping.
 
-With exact contact kinematics (the wheel following w(x(t), t) + r(x(t)) with its convective
-velocity and acceleration) and all modes to 200 Hz, the engine must match within 0.5 % on the
-30 Hz deck accelerations and the deflections, within 2 % on the 30 Hz dynamic contact force of
-the first wheelset (the numbers of tests/reference/vbi_cases.py), and converge to it as modes are
-added. Until the engine has exact kinematics these are expected failures (strict): today's
-kinematics drop Φ̇ and are measured at +1.7 % (deflection) and −36 % (dynamic contact force) on
-HSLM-A4 at 378 km/h (benches/vbi_reference_table.py).
+With exact contact kinematics (``kinematics="exact"``: the wheel following w(x(t), t) + r(x(t))
+with its convective velocity and acceleration) and all modes to 200 Hz, the engine must match
+within 0.5 % on the 30 Hz deck accelerations and the deflections, within 2 % on the 30 Hz dynamic
+contact force of the first wheelset (the numbers of tests/reference/vbi_cases.py), and converge to
+it as modes are added. Measured (benches/vbi_reference_table.py): deck a and w within 0.11 %,
+dynamic contact force within 0.22 %. Seed 002's kinematics (``"seed002"``, Φ̇ neglected) miss by
++1.7 % (deflection) and −36 % (dynamic contact force) on HSLM-A4 at 378 km/h, which the reference
+must see.
 """
 
 import numpy as np
@@ -20,15 +21,12 @@ from reference.vbi_cases import (CASES, IRREGULAR_CASE, X_START, Case, irregular
                                  passage_duration, reduce_reference, run_reference, run_tbi)
 from tbi import _core
 
-#: tbi.simulate options that select exact contact kinematics (empty: the engine's default).
-EXACT_KINEMATICS: dict = {}
+#: tbi.simulate options that select exact contact kinematics.
+EXACT_KINEMATICS: dict = {"kinematics": "exact"}
 
 #: Tolerances of the validation: deck accelerations and deflections 0.5 %, dynamic contact force 2 %.
 TOLERANCE = {"acc_max": 5e-3, "acc_quarter": 5e-3, "acc_mid": 5e-3, "w_quarter": 5e-3, "w_mid": 5e-3,
              "dyn_contact": 2e-2}
-
-NOT_YET_EXACT = pytest.mark.xfail(strict=True, reason="the VBI engine's contact kinematics drop the convective "
-                                  "terms (Φ̇): deflection +1.7 %, dynamic contact force −36 % on HSLM-A4 at 378 km/h")
 
 ALL_CASES = [*CASES, IRREGULAR_CASE]
 
@@ -78,22 +76,32 @@ def test_the_targets_are_reachable_by_a_modal_model_with_exact_kinematics(case, 
         assert abs(dev[key]) < (5e-3 if key == "dyn_contact" else 2e-3), (case.label, key, dev[key])
 
 
-@NOT_YET_EXACT
-def test_first_wheelset_contact_force_matches_the_reference():
-    # The fast check of the default suite: HSLM-A4 at 378 km/h while its first wheelset crosses
-    # (0.26 s of the reference; the windowed number does not depend on what comes later).
+@pytest.fixture(scope="module")
+def a4_first_wheelset_reference():
+    # HSLM-A4 at 378 km/h while its first wheelset crosses (0.26 s of the reference; the windowed
+    # number does not depend on what comes later).
     case = CASES[1]
     train = case.vbi_train()
+    assert passage_duration(train, case.speed) > 0.26
     d = simulate_direct(BUNDLED, TrainMatrices.from_vbi_train(train), case.speed, dt=5e-4, t_end=0.26,
                         x_start=X_START)
-    ref = reduce_reference(d).dyn_contact
-    mine = run_tbi(case, **EXACT_KINEMATICS).dyn_contact
-    assert passage_duration(train, case.speed) > 0.26
-    assert abs(mine / ref - 1) < TOLERANCE["dyn_contact"], (mine, ref)
+    return reduce_reference(d).dyn_contact
+
+
+def test_first_wheelset_contact_force_matches_the_reference(a4_first_wheelset_reference):
+    # The fast check of the default suite; measured −0.22 %.
+    mine = run_tbi(CASES[1], **EXACT_KINEMATICS).dyn_contact
+    assert abs(mine / a4_first_wheelset_reference - 1) < TOLERANCE["dyn_contact"]
+
+
+def test_the_reference_sees_seed002_kinematics_miss(a4_first_wheelset_reference):
+    # Without the convective terms the dynamic contact force is about a third low (measured
+    # −36 %): the reference tells the two kinematics apart by far more than its tolerance.
+    seed002 = run_tbi(CASES[1], kinematics="seed002").dyn_contact
+    assert seed002 / a4_first_wheelset_reference - 1 < -0.2
 
 
 @pytest.mark.slow
-@NOT_YET_EXACT
 @pytest.mark.parametrize("case", ALL_CASES, ids=[c.label for c in ALL_CASES])
 def test_modal_engine_matches_the_direct_reference(case, reference, workdir):
     dev = deviations(case, reference, workdir)
@@ -102,7 +110,6 @@ def test_modal_engine_matches_the_direct_reference(case, reference, workdir):
 
 
 @pytest.mark.slow
-@NOT_YET_EXACT
 @pytest.mark.parametrize("case", CASES, ids=[c.label for c in CASES])
 def test_modal_engine_converges_to_the_reference_as_modes_are_added(case, reference, workdir):
     # Modes up to 30, 60, 120, 240, 480 Hz: from 120 Hz on every number is within its tolerance,
