@@ -4,7 +4,7 @@ rails) and HSLM-A4 on an irregular profile. Prints one table row per case and qu
 convergence of the deviations as modes are added.
 
     python benches/vbi_reference_table.py                       # tbi's default VBI options
-    python benches/vbi_reference_table.py --option name=value   # extra tbi.simulate options
+    python benches/vbi_reference_table.py --option kinematics=seed002   # extra tbi.simulate options
     python benches/vbi_reference_table.py --bands 30 60 120 240 480 --cases A4
 
 The numbers and their definitions: tests/reference/vbi_cases.py; the tests that hold them:
