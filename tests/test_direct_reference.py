@@ -241,3 +241,9 @@ def test_a_braking_force_matches_the_modal_ode_and_stops_at_the_static_deflectio
     assert np.abs(d.displacement[:, i] - w_ref).max() < 5e-4 * peak
     static = point_load_deflection(12.5, 22.5, 190e3)
     assert abs(d.displacement[-1, i] / static - 1) < 2e-2
+
+
+def test_an_eccentric_track_is_refused(a4):
+    # The roll/torsion path is not validated (it diverges on fine meshes, module docstring).
+    with pytest.raises(ValueError, match="eccentric"):
+        simulate_direct(ss25_model(), a4[1], 100.0, dt=5e-4, t_end=0.01, eccentricity=2.0)

@@ -26,6 +26,15 @@ Damping of the bridge: ``C = M Ψ diag(2 ζ ω) Ψᵀ M`` over all FE modes (Ψ 
 dense eigensolve of the free K, M), i.e. exactly the modal damping ratio ζ of tbi on every mode
 tbi uses, and the same ζ on the modes it leaves out.
 
+Validated is the vertical path (bending, wheelset bounce, F_z): tracks on the beam axis, where
+bending and torsion do not couple. The roll path (wheelset roll tied to the deck's torsion θx
+through the *linear* torsion shape functions, M_x, the split between the two wheels) is not: the
+rail's profile then has a slope kink at every node, and under a rigid contact the roll moment
+grew without bound on finer meshes (HSLM-A4 at 378 km/h on a cross-level profile: |M_x| of the
+first wheelset 2.7 kN·m with 0.48 m elements, 2e5 with 0.24 m, 4e20 with 0.12 m at dt = 0.25 ms;
+F_z unaffected, to 5e-4). So an eccentric track (which couples the two) is refused, and the
+wheel forces per rail and ``contact[..., 1]`` are not to be trusted when the rails differ.
+
 Linear algebra: the constant parts S_b = K + a₀M + a₁C (bridge) and S_t (train) are factorised
 once (dense inverses: ~150 and ~220 DOFs, smaller than any sparse overhead); per step only the
 p × p Schur complement of the constraint rows is formed and solved, the rows of the wheelsets on
@@ -217,6 +226,9 @@ def simulate_direct(model: BeamModel, train: TrainMatrices, speed: float, *, dt:
     integration with the deck reduced to those modes (u = Ψ q), i.e. what a modal engine with
     exact kinematics computes; None (the reference) keeps every FE DOF.
     """
+    if eccentricity != 0.0:
+        raise ValueError("direct reference: eccentric tracks are not supported (the roll/torsion path is "
+                         "not validated, see the module docstring)")
     deck = _Deck(model)
     if x_start > deck.start:
         raise ValueError("direct reference: x_start must not put an axle on the deck at t = 0")
