@@ -53,6 +53,9 @@ def main() -> None:
         "tlm": lambda: tbi.simulate(bridge, train, model="tlm", **common),
         "vbi": lambda: tbi.simulate(bridge, train, record_vehicle=False, **common),
         "vbi+vehicle DOFs": lambda: tbi.simulate(bridge, train, record_vehicle=True, **common),
+        # The contact kinematics of seed 002 (Φ̇ neglected): the VBI passage before the exact
+        # kinematics became the default (the same code path, bit for bit).
+        "vbi seed002": lambda: tbi.simulate(bridge, train, record_vehicle=False, kinematics="seed002", **common),
     }
     if not args.dt_only:
         fresh = [tbi.trains.hslm_a(10, model="vbi") for _ in range(args.repeats + 1)]
@@ -72,6 +75,8 @@ def main() -> None:
         for k in runs:
             log.info("  %-17s median %7.2f ms   min %7.2f ms   ratio to TLM: median %.2f, min %.2f", k, 1e3 * med[k],
                      1e3 * low[k], med[k] / med["tlm"], low[k] / low["tlm"])
+        log.info("  exact / seed002 kinematics (vbi / vbi seed002): median %.3f, min %.3f",
+                 med["vbi"] / med["vbi seed002"], low["vbi"] / low["vbi seed002"])
 
     def peak(dt, b=bridge, **kw):
         if kw.get("model") != "tlm":

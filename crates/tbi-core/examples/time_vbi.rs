@@ -1,9 +1,11 @@
 //! Times one VBI passage and the TLM passage of the same train, from a native mode file:
 //! `cargo run --release --example time_vbi -- FILE SET TRAIN [REPEATS]`
 //! (e.g. benches/data/bench_3x25.modes deck HSLM-A10). Prints median times.
+//! `TBI_KINEMATICS=seed002` runs the VBI passage with seed 002's contact kinematics (default:
+//! exact); `TBI_VEHICLE=1` keeps the vehicle DOF histories.
 use std::time::Instant;
 
-use tbi_core::coupling::{simulate_vbi, VbiOptions, VbiTrain};
+use tbi_core::coupling::{simulate_vbi, ContactKinematics, VbiOptions, VbiTrain};
 use tbi_core::irregularity::IrregularityProfile;
 use tbi_core::modal::{ModalBridge, ModeFile, OutputPoints};
 use tbi_core::passage::{simulate_moving_loads, PassageOptions, Track};
@@ -30,6 +32,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     structure(&train, &bridge);
     let axles = train.axle_train()?;
     let speed = 300.0 / 3.6;
+    let kinematics =
+        ContactKinematics::from_name(&std::env::var("TBI_KINEMATICS").unwrap_or("exact".into()))?;
     let (mut tlm, mut vbi) = (Vec::new(), Vec::new());
     let mut steps = 0;
     for _ in 0..repeats {
@@ -48,8 +52,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if only != Some("tlm") {
             let t0 = Instant::now();
-            let vopts =
-                VbiOptions::default().with_record_vehicle(std::env::var("TBI_VEHICLE").is_ok());
+            let vopts = VbiOptions::default()
+                .with_record_vehicle(std::env::var("TBI_VEHICLE").is_ok())
+                .with_kinematics(kinematics);
             let r = simulate_vbi(
                 &bridge,
                 &train,

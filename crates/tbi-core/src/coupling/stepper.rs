@@ -216,10 +216,8 @@ struct Run<'a> {
     geo: RunGeometry<'a>,
     profile: &'a IrregularityProfile,
     irregular: bool,
-    /// Exact contact kinematics: the convective bridge terms are added to [T η̇; T η̈].
+    /// Exact contact kinematics: the convective bridge terms enter the contact rows.
     convective: bool,
-    /// The run's [T η; T η̇; T η̈] can be non-zero (irregular or convective).
-    uses_eta: bool,
     /// Position of the front at the current step [m].
     front: f64,
     /// The segment of each wheelset on the right and left rail tables.
@@ -259,7 +257,6 @@ impl<'a> Run<'a> {
             profile,
             irregular,
             convective,
-            uses_eta: irregular || convective,
             front: geo.front_at_start,
             cursors: vec![[0, 0]; n_ws],
             active: (0, 0),
@@ -299,6 +296,8 @@ pub struct VbiStepper<'a, V: RunValue = f64> {
     runs: Vec<Run<'a>>,
     /// Some run is on an irregular track.
     irregular: bool,
+    /// Some run has the exact contact kinematics.
+    convective: bool,
     step: usize,
     /// Contact rows of the batch (the largest count over the runs), and whether a set of
     /// wheelsets has changed since the padded E_aa⁻¹ was written.
@@ -336,8 +335,11 @@ pub struct VbiStepper<'a, V: RunValue = f64> {
     row_scratch: Vec<f64>,
     /// One lane's λ and Φ_a ξ (batches only).
     lane_scratch: Vec<f64>,
-    /// One lane's Newmark predictor of ξ and ξ̇ at t_{n+1} (2 n_m), for the convective terms.
+    /// Each lane's Newmark predictor of ξ and ξ̇ at t_{n+1} (`[lane][ξ* | ξ̇*][mode]`).
     predictor: Vec<f64>,
+    /// The convective terms of the contact rows at t_{n+1} (exact kinematics; zeros
+    /// otherwise): 2 v Φ′ ξ* + v² Φ″ ξ* at r, v Φ′ ξ* at n_w + r (the layout of `phi_uw`).
+    conv: Vec<V>,
     // work vectors
     /// [u_v; w_v] (2 n_v).
     uw_v: Vec<V>,
@@ -594,7 +596,8 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             right: RailTable::new(geo.right),
             left: RailTable::new(geo.left),
             pair: RailPairTable::new(&RailTable::new(geo.right), &RailTable::new(geo.left)),
-            irregular: runs.iter().any(|r| r.uses_eta),
+            irregular: runs.iter().any(|r| r.irregular),
+            convective: runs.iter().any(|r| r.convective),
             runs,
             step: 0,
             p: 0,
@@ -614,7 +617,8 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             phi_scaled: zeros(n_m * n_w),
             row_scratch: vec![0.0; batch(4 * V::WIDTH * n_m)],
             lane_scratch: vec![0.0; batch(2 * n_w)],
-            predictor: vec![0.0; 2 * n_m],
+            predictor: vec![0.0; 2 * n_m * V::WIDTH],
+            conv: zeros(2 * n_w),
             uw_v: zeros(2 * n_v),
             u_b: zeros(n_m),
             w_b: zeros(n_m),
@@ -690,12 +694,6 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             self.set_active(l, first, last)?;
         }
         let run = &self.runs[l];
-        if run.convective && !run.irregular {
-            // (add_convective_terms adds this step's terms to zeros.)
-            for e in &mut self.eta {
-                *e.lane_mut(l) = 0.0;
-            }
-        }
         if run.irregular {
             let (n_w, inv_lv) = (self.ops.n_w, 0.5 / run.geo.half_gauge);
             for (k, &[dz, dr]) in self.wheelset_dofs.iter().enumerate() {
@@ -817,6 +815,10 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             .unwrap_or(0);
         let per_slot = if self.single_rail { 1 } else { 2 };
         let d_inv = &self.ops.d_b_inv;
+        if self.convective {
+            self.fill_predictor();
+        }
+        let n_w = self.ops.n_w;
         for i in 0..slots {
             let span = per_slot * i * n_m..per_slot * (i + 1) * n_m;
             let (rows, scaled) = (&mut self.phi[span.clone()], &mut self.phi_scaled[span]);
@@ -826,98 +828,75 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
                 if k >= run.active.1 {
                     rows.fill(0.0);
                     scaled.fill(0.0);
+                    if run.convective {
+                        for c in 0..per_slot {
+                            *self.conv[per_slot * i + c].lane_mut(l) = 0.0;
+                            *self.conv[n_w + per_slot * i + c].lane_mut(l) = 0.0;
+                        }
+                    }
                     continue;
                 }
                 let x = run.front - self.distances[k];
                 let inv_lv = 0.5 / run.geo.half_gauge;
                 let [cr, cl] = &mut run.cursors[k];
                 let right = &self.right;
+                // [ψ′·ξ*, ψ′·ξ̇*, ψ″·ξ*] of the z row and of the θx row (exact kinematics).
+                let mut dots = [[0.0; 3]; 2];
+                let n_m2 = 2 * n_m;
+                let (pred, rate) = self.predictor[l * n_m2..(l + 1) * n_m2].split_at(n_m);
                 if self.single_rail {
-                    bounce_row(right, right.locate(x, cr), d_inv, rows, scaled);
+                    let at = right.locate(x, cr);
+                    bounce_row(right, at, d_inv, rows, scaled);
+                    if run.convective {
+                        dots[0] = right.derivative_dots(at, pred, rate);
+                    }
                 } else if let Some(pair) = &self.pair {
-                    pair.rows(right.locate(x, cr), inv_lv, d_inv, rows, scaled);
+                    let at = right.locate(x, cr);
+                    pair.rows(at, inv_lv, d_inv, rows, scaled);
+                    if run.convective {
+                        let (half_sum, diff) = pair.tables();
+                        dots[0] = half_sum.derivative_dots(at, pred, rate);
+                        dots[1] = diff.derivative_dots(at, pred, rate).map(|d| d * inv_lv);
+                    }
                 } else {
                     let left = &self.left;
                     let (at_right, at_left) = (right.locate(x, cr), left.locate(x, cl));
                     wheelset_rows(right, at_right, left, at_left, inv_lv, d_inv, rows, scaled);
+                    if run.convective {
+                        let r = right.derivative_dots(at_right, pred, rate);
+                        let lf = left.derivative_dots(at_left, pred, rate);
+                        dots[0] = [0, 1, 2].map(|i| 0.5 * (r[i] + lf[i]));
+                        dots[1] = [0, 1, 2].map(|i| (lf[i] - r[i]) * inv_lv);
+                    }
+                }
+                if run.convective {
+                    let v = run.geo.speed;
+                    for (c, [slope, slope_rate, curvature]) in dots[..per_slot].iter().enumerate() {
+                        let row = per_slot * i + c;
+                        *self.conv[row].lane_mut(l) = 2.0 * v * slope_rate + v * v * curvature;
+                        *self.conv[n_w + row].lane_mut(l) = v * slope;
+                    }
                 }
             }
             V::gather_rows(rows, scaled, &self.row_scratch);
         }
     }
 
-    /// The convective terms of the exact contact kinematics at t_{n+1}, added to T η̇ and
-    /// T η̈ of the contact rows of every run that has them: `v Φ′ ξ*` and
-    /// `2 v Φ′ ξ̇* + v² Φ″ ξ*` (constant speed, v̇ = 0), with Φ′, Φ″ the derivatives of the
-    /// rail lines' Hermite interpolation at the wheel and ξ* = ξ + h ξ̇ + h²/2 ξ̈,
-    /// ξ̇* = ξ̇ + h ξ̈ the Newmark predictor from t_n (errors O(h³), O(h²): the step stays
-    /// second order, docs/vbi-coupling.md §2). Lane by lane in scalar arithmetic, so a lane
-    /// gives its single run's bits.
+    /// The Newmark predictor of every convective lane from the state at t_n:
+    /// ξ* = ξ + h ξ̇ + h²/2 ξ̈, ξ̇* = ξ̇ + h ξ̈ (errors O(h³), O(h²) against t_{n+1}).
     #[inline(always)]
-    fn add_convective_terms(&mut self) {
-        let h = self.ops.newmark.h;
-        let (n_m, n_w) = (self.ops.n_m, self.ops.n_w);
-        let Self {
-            runs,
-            right,
-            left,
-            pair,
-            distances,
-            wheelset_dofs,
-            xi,
-            vi,
-            ai,
-            eta,
-            predictor,
-            single_rail,
-            ..
-        } = self;
-        let (pred, rate) = predictor.split_at_mut(n_m);
-        for (l, run) in runs.iter_mut().enumerate() {
-            if !run.convective || run.frozen || run.active.0 == run.active.1 {
+    fn fill_predictor(&mut self) {
+        let (n_m, h) = (self.ops.n_m, self.ops.newmark.h);
+        for (l, run) in self.runs.iter().enumerate() {
+            if !run.convective {
                 continue;
             }
+            let block = &mut self.predictor[2 * n_m * l..2 * n_m * (l + 1)];
+            let (pred, rate) = block.split_at_mut(n_m);
             for j in 0..n_m {
-                let (x, v, a) = (xi[j].lane(l), vi[j].lane(l), ai[j].lane(l));
+                let (x, v, a) = (self.xi[j].lane(l), self.vi[j].lane(l), self.ai[j].lane(l));
                 pred[j] = x + h * v + 0.5 * h * h * a;
                 rate[j] = v + h * a;
-            }
-            let (v, inv_lv) = (run.geo.speed, 0.5 / run.geo.half_gauge);
-            for k in run.active.0..run.active.1 {
-                let x = run.front - distances[k];
-                let [cr, cl] = &mut run.cursors[k];
-                // [ψ′·ξ*, ψ′·ξ̇*, ψ″·ξ*] of the z row and of the θx row.
-                let (z, t) = if *single_rail {
-                    (
-                        right.derivative_dots(right.locate(x, cr), pred, rate),
-                        [0.0; 3],
-                    )
-                } else if let Some(pair) = pair {
-                    let (half_sum, diff) = pair.tables();
-                    let at = right.locate(x, cr);
-                    let d = diff.derivative_dots(at, pred, rate);
-                    (
-                        half_sum.derivative_dots(at, pred, rate),
-                        d.map(|d| d * inv_lv),
-                    )
-                } else {
-                    let r = right.derivative_dots(right.locate(x, cr), pred, rate);
-                    let lf = left.derivative_dots(left.locate(x, cl), pred, rate);
-                    (
-                        [0, 1, 2].map(|i| 0.5 * (r[i] + lf[i])),
-                        [0, 1, 2].map(|i| (lf[i] - r[i]) * inv_lv),
-                    )
-                };
-                let [dz, dr] = wheelset_dofs[k];
-                let rows: &[(usize, [f64; 3])] = if *single_rail {
-                    &[(dz, z)]
-                } else {
-                    &[(dz, z), (dr, t)]
-                };
-                for &(dof, [slope, slope_rate, curvature]) in rows {
-                    *eta[n_w + dof].lane_mut(l) += v * slope;
-                    *eta[2 * n_w + dof].lane_mut(l) += 2.0 * v * slope_rate + v * v * curvature;
-                }
             }
         }
     }
@@ -962,7 +941,6 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             }
         }
         self.pad_rows();
-        self.add_convective_terms();
         let ops = self.ops;
         let nk = ops.newmark;
         let (n_v, n_w, n_m, p) = (ops.n_v, ops.n_w, ops.n_m, self.p);
@@ -978,6 +956,20 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
                 [&self.u_b, &self.w_b],
                 [&mut phi_u[..p], &mut phi_w[..p]],
             );
+            if self.convective {
+                // Exact kinematics: ẍ_w = Φ ξ̈ + c̈ and ẋ_w = Φ ξ̇ + ċ with the convective terms
+                // c̈ = 2 v Φ′ ξ̇ + v² Φ″ ξ, ċ = v Φ′ ξ (at the predictor). With the Newmark
+                // relations, Φ ξ̈ = a0 Φ ξ − φu and Φ ξ̇ = a1 Φ ξ − φw, so they enter every use
+                // of φu, φw (the loads of the contact rows, C_vw φw, the wheel forces) as
+                // φu − c̈, φw − ċ.
+                let (conv_a, conv_v) = self.conv.split_at(n_w);
+                for (u, &c) in phi_u[..p].iter_mut().zip(&conv_a[..p]) {
+                    *u = u.sub(c);
+                }
+                for (w, &c) in phi_w[..p].iter_mut().zip(&conv_v[..p]) {
+                    *w = w.sub(c);
+                }
+            }
         }
 
         // P R_v (Eq. 11 plus the Newmark history terms, rows in elimination order) and
@@ -1034,7 +1026,7 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             let pl = run.dofs.len();
             let dofs = &run.dofs[..pl];
             let (history_span, dot_span) = (&run.history_span[..pl + 1], &run.dot_span[..pl]);
-            let eta = run.uses_eta.then_some(&self.eta[..]);
+            let eta = run.irregular.then_some(&self.eta[..]);
             let mut row_start = 0;
             for r in 0..pl {
                 let d = dofs[r];
