@@ -13,7 +13,7 @@
 use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use tbi_core::coupling::{simulate_vbi, VbiOptions, VbiTrain};
+use tbi_core::coupling::{simulate_vbi, ContactKinematics, VbiOptions, VbiTrain};
 use tbi_core::irregularity::{
     spectral_profile, IrregularityProfile, SpectralProfileOptions, TrackSpectra,
 };
@@ -77,6 +77,17 @@ fn tlm_vs_vbi(c: &mut Criterion) {
                 &p.outputs,
                 &smooth,
                 &VbiOptions::default(),
+            )
+            .unwrap()
+        })
+    });
+    // Seed 002's contact kinematics: the VBI passage before the exact kinematics became the
+    // default (the same code path, bit for bit).
+    let seed002 = VbiOptions::default().with_kinematics(ContactKinematics::Seed002);
+    group.bench_function("vbi_smooth_seed002", |b| {
+        b.iter(|| {
+            simulate_vbi(
+                &p.bridge, &p.train, p.track, p.speed, &p.outputs, &smooth, &seed002,
             )
             .unwrap()
         })
