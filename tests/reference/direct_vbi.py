@@ -28,11 +28,11 @@ tbi uses, and the same ζ on the modes it leaves out.
 
 Validated is the vertical path (bending, wheelset bounce, F_z): tracks on the beam axis, where
 bending and torsion do not couple. The roll path (wheelset roll tied to the deck's torsion θx
-through the *linear* torsion shape functions, M_x, the split between the two wheels) is not: the
-rail's profile then has a slope kink at every node, and under a rigid contact the roll moment
-grew without bound on finer meshes (HSLM-A4 at 378 km/h on a cross-level profile: |M_x| of the
+through the linear torsion shape functions, M_x, the split between the two wheels) is not: under
+the rigid contact the roll moment grew without bound on finer meshes (HSLM-A4 at 378 km/h on a cross-level profile: |M_x| of the
 first wheelset 2.7 kN·m with 0.48 m elements, 2e5 with 0.24 m, 4e20 with 0.12 m at dt = 0.25 ms;
-F_z unaffected, to 5e-4). So an eccentric track (which couples the two) is refused, and the
+F_z unaffected, to 5e-4; a C¹ interpolation of θx diverged too, the cause is not found). So an
+eccentric track (which couples the two) is refused, and the
 wheel forces per rail and ``contact[..., 1]`` are not to be trusted when the rails differ.
 
 Linear algebra: the constant parts S_b = K + a₀M + a₁C (bridge) and S_t (train) are factorised
