@@ -35,7 +35,7 @@ F_z unaffected, to 5e-4; a C¹ interpolation of θx diverged too, the cause is n
 eccentric track (which couples the two) is refused, and the
 wheel forces per rail and ``contact[..., 1]`` are not to be trusted when the rails differ.
 
-Linear algebra: the constant parts S_b = K + a₀M + a₁C (bridge) and S_t (train) are factorised
+Linear algebra: the constant parts S_b = a₀M + (1+α)(K + a₁C) (bridge) and S_t (train) are factorised
 once (dense inverses: ~150 and ~220 DOFs, smaller than any sparse overhead); per step only the
 p × p Schur complement of the constraint rows is formed and solved, the rows of the wheelsets on
 the deck (6 non-zeros each) being the low-rank, moving part.
