@@ -13,7 +13,7 @@ __all__ = ["__version__", "read_mode_file", "ModalBridge", "OutputPoints", "Pass
            "simulate_moving_loads", "sos_filtfilt", "sweep_moving_loads", "sweep_vbi",
            "quasi_static_peaks", "IrregularityProfile", "IRREGULARITY_SPECTRA", "VbiTrain",
            "simulate_vbi", "_panic_inside_guard",
-           "STANDARD_HALF_GAUGE_M", "DEFAULT_DAMPING_RATIO", "INTEGRATION_METHODS", "en1990_cutoff_hz"]
+           "STANDARD_HALF_GAUGE_M", "DEFAULT_DAMPING_RATIO", "INTEGRATION_METHODS", "CONTACT_KINEMATICS", "en1990_cutoff_hz"]
 
 __version__: str
 
@@ -123,6 +123,9 @@ class VbiOutput:
     @property
     def irregularity_seed(self) -> int | None:
         """Seed of a spectral irregularity profile, else None."""
+    @property
+    def kinematics(self) -> str:
+        """The wheel–rail contact kinematics of the run (one of CONTACT_KINEMATICS)."""
 
 def simulate_moving_loads(bridge: ModalBridge, outputs: OutputPoints, *, axle_positions: npt.NDArray[np.float64],
                           axle_loads: npt.NDArray[np.float64], train_name: str, left_rail: str, right_rail: str,
@@ -202,8 +205,10 @@ class VbiTrain:
 def simulate_vbi(bridge: ModalBridge, outputs: OutputPoints, train: VbiTrain, *, left_rail: str, right_rail: str,
                  speed: float, dt: float, gamma: float, beta: float, tail_s: float, x_start: float | None,
                  half_gauge: float, record_modal: bool, record_vehicle: bool,
-                 irregularity: IrregularityProfile | None = None) -> VbiOutput:
-    """One VBI passage: the bridge response (as simulate_moving_loads) and the vehicle's."""
+                 irregularity: IrregularityProfile | None = None, kinematics: str = "exact") -> VbiOutput:
+    """One VBI passage: the bridge response (as simulate_moving_loads) and the vehicle's.
+    kinematics: one of CONTACT_KINEMATICS ("exact": the wheels follow the deflected rail with
+    its convective terms; "seed002": Φ̇ neglected)."""
 
 # ---------------------------------------------------------------- sweeps (crates/tbi-py/src/sweep.rs)
 
@@ -261,11 +266,11 @@ def sweep_vbi(bridge: ModalBridge, outputs: OutputPoints, *, trains: list[VbiTra
               runs: list[tuple[int, float, int]], dt: float, gamma: float, beta: float, tail_s: float,
               x_start: float | None, half_gauge: float, lowpass_sos: npt.NDArray[np.float64] | None,
               n_threads: int | None, on_record: Callable[[int, RunRecord], object],
-              car_body_series: bool = False) -> BatchSummary:
+              car_body_series: bool = False, kinematics: str = "exact") -> BatchSummary:
     """A parallel batch of VBI runs (train index, speed [m/s], realisation = index into
     profiles); calls on_record(index, record) for each finished run, the record with its
     vehicle peaks (per wheel in the order of wheel_forces: wheelset, [right, left]) and the
-    car-body series only with car_body_series=True."""
+    car-body series only with car_body_series=True; kinematics as simulate_vbi."""
 
 def quasi_static_peaks(bridge: ModalBridge, outputs: OutputPoints, *, train: _TrainArgs, dx: float,
                        x_start: float | None) -> npt.NDArray[np.float64]:
@@ -284,6 +289,8 @@ STANDARD_HALF_GAUGE_M: float
 DEFAULT_DAMPING_RATIO: float
 #: The names of the modal integration methods the moving-load engine takes ("newmark", "exact").
 INTEGRATION_METHODS: list[str]
+#: The names of the wheel–rail contact kinematics of the VBI engine, default first.
+CONTACT_KINEMATICS: list[str]
 
 def en1990_cutoff_hz(frequencies_hz: list[float]) -> float:
     """max(30 Hz, 1.5 f1, f3) of the frequencies [Hz], in any order (EN 1990 A2.4.4.2.1)."""

@@ -33,6 +33,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "INTEGRATION_METHODS",
         tbi_core::integrate::METHOD_NAMES.to_vec(),
     )?;
+    m.add(
+        "CONTACT_KINEMATICS",
+        tbi_core::coupling::ContactKinematics::NAMES.to_vec(),
+    )?;
     m.add_function(wrap_pyfunction!(en1990_cutoff_hz, m)?)?;
     Ok(())
 }

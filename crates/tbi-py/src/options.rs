@@ -1,11 +1,11 @@
 //! The core's option structs from the keyword arguments of the binding's entry points, built in
 //! one place so that a single passage and a sweep of the same model read their options alike.
 
-use tbi_core::coupling::VbiOptions;
+use tbi_core::coupling::{ContactKinematics, VbiOptions};
 
 /// The options a VBI passage and a VBI sweep share: Newmark (γ, β), step `dt` [s], `tail_s` [s]
 /// after the last axle leaves, the start `x_start` [m] of the first axle (None: at the rail
-/// start) and the half gauge [m] of the contact points.
+/// start), the half gauge [m] of the contact points and the wheel–rail contact kinematics.
 pub fn vbi_options(
     dt: f64,
     gamma: f64,
@@ -13,6 +13,7 @@ pub fn vbi_options(
     tail_s: f64,
     x_start: Option<f64>,
     half_gauge: f64,
+    kinematics: ContactKinematics,
 ) -> VbiOptions {
     VbiOptions::default()
         .with_dt(dt)
@@ -21,4 +22,5 @@ pub fn vbi_options(
         .with_tail_s(tail_s)
         .with_x_start(x_start)
         .with_half_gauge(half_gauge)
+        .with_kinematics(kinematics)
 }

@@ -5,7 +5,7 @@
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3};
 use pyo3::prelude::*;
-use tbi_core::coupling::VbiResponse;
+use tbi_core::coupling::{ContactKinematics, VbiResponse};
 use tbi_core::passage::Response;
 
 use crate::errors::{guarded, simulation_error};
@@ -149,10 +149,17 @@ pub struct PyVbiOutput {
     /// Seed of a spectral irregularity profile, else None.
     #[pyo3(get)]
     irregularity_seed: Option<u64>,
+    /// The wheel–rail contact kinematics of the run (one of CONTACT_KINEMATICS).
+    #[pyo3(get)]
+    kinematics: &'static str,
 }
 
 impl PyVbiOutput {
-    pub fn from_response(py: Python<'_>, r: VbiResponse) -> PyResult<Self> {
+    pub fn from_response(
+        py: Python<'_>,
+        r: VbiResponse,
+        kinematics: ContactKinematics,
+    ) -> PyResult<Self> {
         let (nt, n_ws) = (r.n_steps(), r.n_wheelsets());
         let nb = r.car_body_labels.len();
         let (vd, vv, va) = match r.vehicle {
@@ -194,6 +201,7 @@ impl PyVbiOutput {
             vehicle_velocity: vv,
             vehicle_acceleration: va,
             irregularity_seed: r.irregularity_seed,
+            kinematics: kinematics.name(),
             bridge: Py::new(py, PyPassageOutput::from_response(py, r.bridge)?)?,
         })
     }

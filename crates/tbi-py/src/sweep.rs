@@ -16,6 +16,7 @@ use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
+use tbi_core::coupling::ContactKinematics;
 use tbi_core::integrate::Method;
 use tbi_core::passage::{PassageOptions, Track};
 use tbi_core::sweep::{
@@ -241,7 +242,7 @@ fn sweep_moving_loads<'py>(
 #[pyfunction]
 #[pyo3(signature = (bridge, outputs, *, trains, profiles, left_rail, right_rail, runs, dt, gamma, beta,
                     tail_s, x_start, half_gauge, lowpass_sos, n_threads, on_record,
-                    car_body_series=false))]
+                    car_body_series=false, kinematics="exact"))]
 #[allow(clippy::too_many_arguments)]
 fn sweep_vbi<'py>(
     py: Python<'py>,
@@ -262,6 +263,7 @@ fn sweep_vbi<'py>(
     n_threads: Option<usize>,
     on_record: Bound<'py, PyAny>,
     car_body_series: bool,
+    kinematics: &str,
 ) -> PyResult<PyBatchSummary> {
     guarded(py, || {
         let b = &bridge.inner;
@@ -271,7 +273,8 @@ fn sweep_vbi<'py>(
         );
         let fleet: Vec<_> = trains.iter().map(|t| t.inner.clone()).collect();
         let profiles: Vec<_> = profiles.iter().map(|p| p.inner.clone()).collect();
-        let opts = vbi_options(dt, gamma, beta, tail_s, x_start, half_gauge);
+        let kinematics = ContactKinematics::from_name(kinematics).map_err(|e| to_py(py, e))?;
+        let opts = vbi_options(dt, gamma, beta, tail_s, x_start, half_gauge, kinematics);
         let filter = lowpass_from(py, lowpass_sos)?;
         let specs: Vec<RunSpec> = runs
             .iter()

@@ -9,7 +9,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tbi_core::coupling::{simulate_vbi, VbiTrain};
+use tbi_core::coupling::{simulate_vbi, ContactKinematics, VbiTrain};
 use tbi_core::irregularity::IrregularityProfile;
 use tbi_core::passage::Track;
 use tbi_core::vehicle::data_file::{catalogue, catalogue_entry, catalogue_train, train_in_file};
@@ -294,7 +294,8 @@ impl PyVbiTrain {
 /// Simulates one VBI passage: the bridge and vehicle responses.
 #[pyfunction(name = "simulate_vbi")]
 #[pyo3(signature = (bridge, outputs, train, *, left_rail, right_rail, speed, dt, gamma, beta, tail_s,
-                    x_start, half_gauge, record_modal, record_vehicle, irregularity=None))]
+                    x_start, half_gauge, record_modal, record_vehicle, irregularity=None,
+                    kinematics="exact"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_vbi_py<'py>(
     py: Python<'py>,
@@ -313,12 +314,14 @@ fn simulate_vbi_py<'py>(
     record_modal: bool,
     record_vehicle: bool,
     irregularity: Option<&PyIrregularityProfile>,
+    kinematics: &str,
 ) -> PyResult<PyVbiOutput> {
     guarded(py, || {
         let b = &bridge.inner;
         let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
         let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
-        let opts = vbi_options(dt, gamma, beta, tail_s, x_start, half_gauge)
+        let kinematics = ContactKinematics::from_name(kinematics).map_err(|e| to_py(py, e))?;
+        let opts = vbi_options(dt, gamma, beta, tail_s, x_start, half_gauge, kinematics)
             .with_record_modal(record_modal)
             .with_record_vehicle(record_vehicle);
         let profile: Arc<IrregularityProfile> = irregularity
@@ -329,7 +332,7 @@ fn simulate_vbi_py<'py>(
             simulate_vbi(b, &t, Track::new(left, right), speed, out, &profile, &opts)
         })?;
 
-        PyVbiOutput::from_response(py, r)
+        PyVbiOutput::from_response(py, r, kinematics)
     })
 }
 

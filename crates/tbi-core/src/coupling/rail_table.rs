@@ -26,6 +26,33 @@ pub struct RailTable {
 pub struct RailPoint {
     segment: usize,
     w: [f64; 4],
+    /// Local coordinate (x − x_i)/h in the segment and its length h (for the derivatives).
+    s: f64,
+    h: f64,
+}
+
+impl RailPoint {
+    /// The weights of dψ/dx and d²ψ/dx² of the same cubic Hermite basis: ψ′ is continuous
+    /// (quadratic per segment), ψ″ linear per segment and in general discontinuous at the
+    /// nodes.
+    #[inline]
+    fn derivative_weights(&self) -> ([f64; 4], [f64; 4]) {
+        let (s, h) = (self.s, self.h);
+        let s2 = s * s;
+        let slope = [
+            (6.0 * s2 - 6.0 * s) / h,
+            3.0 * s2 - 4.0 * s + 1.0,
+            (6.0 * s - 6.0 * s2) / h,
+            3.0 * s2 - 2.0 * s,
+        ];
+        let curvature = [
+            (12.0 * s - 6.0) / (h * h),
+            (6.0 * s - 4.0) / h,
+            (6.0 - 12.0 * s) / (h * h),
+            (6.0 * s - 2.0) / h,
+        ];
+        (slope, curvature)
+    }
 }
 
 impl RailTable {
@@ -69,7 +96,63 @@ impl RailTable {
                 -2.0 * s3 + 3.0 * s2,
                 h * (s3 - s2),
             ],
+            s,
+            h,
         })
+    }
+
+    /// `[ψ′·a, ψ′·b, ψ″·a]` at `point` (Σ over the modes of the derivatives of the Hermite
+    /// interpolant weighted by `a` or `b`; zeros off the line): the four nodal vectors of the
+    /// segment are dotted with `a` and `b` once (four modes at a time, four partial sums
+    /// added pairwise at the end), then weighted.
+    #[inline(always)]
+    pub fn derivative_dots(&self, point: Option<RailPoint>, a: &[f64], b: &[f64]) -> [f64; 3] {
+        let Some(p) = point else {
+            return [0.0; 3];
+        };
+        let n = self.n_modes;
+        let (a, b) = (&a[..n], &b[..n]);
+        let [v0, d0, v1, d1] = self.basis(p.segment);
+        let basis = [&v0[..n], &d0[..n], &v1[..n], &d1[..n]];
+        // acc + x ⊙ y, by value (four independent lanes; no reassociation, no FMA).
+        #[inline(always)]
+        fn mul_add(acc: Lanes, x: Lanes, y: Lanes) -> Lanes {
+            let mut r = acc;
+            for l in 0..LANES {
+                r[l] += x[l] * y[l];
+            }
+            r
+        }
+        let z = [0.0; LANES];
+        let (mut a0, mut a1, mut a2, mut a3) = (z, z, z, z);
+        let (mut b0, mut b1, mut b2, mut b3) = (z, z, z, z);
+        let whole = n & !3;
+        for j in (0..whole).step_by(LANES) {
+            let (aj, bj) = (lanes_at(a, j), lanes_at(b, j));
+            let (k0, k1) = (lanes_at(basis[0], j), lanes_at(basis[1], j));
+            let (k2, k3) = (lanes_at(basis[2], j), lanes_at(basis[3], j));
+            (a0, b0) = (mul_add(a0, k0, aj), mul_add(b0, k0, bj));
+            (a1, b1) = (mul_add(a1, k1, aj), mul_add(b1, k1, bj));
+            (a2, b2) = (mul_add(a2, k2, aj), mul_add(b2, k2, bj));
+            (a3, b3) = (mul_add(a3, k3, aj), mul_add(b3, k3, bj));
+        }
+        let sum = |x: Lanes| (x[0] + x[1]) + (x[2] + x[3]);
+        let (sa, sb) = ([a0, a1, a2, a3], [b0, b1, b2, b3]);
+        let mut da = [0.0; 4];
+        let mut db = [0.0; 4];
+        for k in 0..4 {
+            let (mut ta, mut tb) = (0.0, 0.0);
+            for j in whole..n {
+                ta += basis[k][j] * a[j];
+                tb += basis[k][j] * b[j];
+            }
+            da[k] = sum(sa[k]) + ta;
+            db[k] = sum(sb[k]) + tb;
+        }
+        let (slope, curvature) = p.derivative_weights();
+        let weigh =
+            |w: [f64; 4], d: [f64; 4]| w[0] * d[0] + w[1] * d[1] + w[2] * d[2] + w[3] * d[3];
+        [weigh(slope, da), weigh(slope, db), weigh(curvature, da)]
     }
 
     /// The four nodal vectors (value_i, slope_i, value_{i+1}, slope_{i+1}) of a segment.
@@ -166,6 +249,11 @@ pub struct RailPairTable {
 }
 
 impl RailPairTable {
+    /// The half-sum and difference tables.
+    pub fn tables(&self) -> (&RailTable, &RailTable) {
+        (&self.half_sum, &self.diff)
+    }
+
     /// `None` unless both tables have exactly the same nodes.
     pub fn new(right: &RailTable, left: &RailTable) -> Option<Self> {
         if right.x != left.x || right.n_modes != left.n_modes {

@@ -51,6 +51,7 @@ use nalgebra::{DMatrix, DVector};
 use super::kernels;
 use super::newmark::NewmarkConstants;
 use super::operators::CoupledOperators;
+use super::passage::ContactKinematics;
 use super::rail_table::{bounce_row, wheelset_rows, RailPairTable, RailTable};
 use super::run_value::{Lanes, RunValue, LANES};
 use super::vbi_train::VbiTrain;
@@ -72,6 +73,8 @@ pub struct RunGeometry<'a> {
     pub speed: f64,
     /// Half the distance between the wheel–rail contact points, l_v/2 \[m\].
     pub half_gauge: f64,
+    /// How the wheels follow the deflected rail.
+    pub kinematics: ContactKinematics,
 }
 
 /// Wheelsets `first..last` are on the bridge: xa <= front − d_k <= xb (distances ascending).
@@ -213,6 +216,8 @@ struct Run<'a> {
     geo: RunGeometry<'a>,
     profile: &'a IrregularityProfile,
     irregular: bool,
+    /// Exact contact kinematics: the convective bridge terms enter the contact rows.
+    convective: bool,
     /// Position of the front at the current step [m].
     front: f64,
     /// The segment of each wheelset on the right and left rail tables.
@@ -245,10 +250,13 @@ struct Run<'a> {
 
 impl<'a> Run<'a> {
     fn new(geo: RunGeometry<'a>, profile: &'a IrregularityProfile, n_ws: usize) -> Self {
+        let irregular = !matches!(profile.metadata(), ProfileMetadata::Zero);
+        let convective = geo.kinematics == ContactKinematics::Exact;
         Run {
             geo,
             profile,
-            irregular: !matches!(profile.metadata(), ProfileMetadata::Zero),
+            irregular,
+            convective,
             front: geo.front_at_start,
             cursors: vec![[0, 0]; n_ws],
             active: (0, 0),
@@ -288,6 +296,8 @@ pub struct VbiStepper<'a, V: RunValue = f64> {
     runs: Vec<Run<'a>>,
     /// Some run is on an irregular track.
     irregular: bool,
+    /// Some run has the exact contact kinematics.
+    convective: bool,
     step: usize,
     /// Contact rows of the batch (the largest count over the runs), and whether a set of
     /// wheelsets has changed since the padded E_aa⁻¹ was written.
@@ -325,6 +335,11 @@ pub struct VbiStepper<'a, V: RunValue = f64> {
     row_scratch: Vec<f64>,
     /// One lane's λ and Φ_a ξ (batches only).
     lane_scratch: Vec<f64>,
+    /// Each lane's Newmark predictor of ξ and ξ̇ at t_{n+1} (`[lane][ξ* | ξ̇*][mode]`).
+    predictor: Vec<f64>,
+    /// The convective terms of the contact rows at t_{n+1} (exact kinematics; zeros
+    /// otherwise): 2 v Φ′ ξ* + v² Φ″ ξ* at r, v Φ′ ξ* at n_w + r (the layout of `phi_uw`).
+    conv: Vec<V>,
     // work vectors
     /// [u_v; w_v] (2 n_v).
     uw_v: Vec<V>,
@@ -582,6 +597,7 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             left: RailTable::new(geo.left),
             pair: RailPairTable::new(&RailTable::new(geo.right), &RailTable::new(geo.left)),
             irregular: runs.iter().any(|r| r.irregular),
+            convective: runs.iter().any(|r| r.convective),
             runs,
             step: 0,
             p: 0,
@@ -601,6 +617,8 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             phi_scaled: zeros(n_m * n_w),
             row_scratch: vec![0.0; batch(4 * V::WIDTH * n_m)],
             lane_scratch: vec![0.0; batch(2 * n_w)],
+            predictor: vec![0.0; 2 * n_m * V::WIDTH],
+            conv: zeros(2 * n_w),
             uw_v: zeros(2 * n_v),
             u_b: zeros(n_m),
             w_b: zeros(n_m),
@@ -797,6 +815,10 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
             .unwrap_or(0);
         let per_slot = if self.single_rail { 1 } else { 2 };
         let d_inv = &self.ops.d_b_inv;
+        if self.convective {
+            self.fill_predictor();
+        }
+        let n_w = self.ops.n_w;
         for i in 0..slots {
             let span = per_slot * i * n_m..per_slot * (i + 1) * n_m;
             let (rows, scaled) = (&mut self.phi[span.clone()], &mut self.phi_scaled[span]);
@@ -806,23 +828,76 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
                 if k >= run.active.1 {
                     rows.fill(0.0);
                     scaled.fill(0.0);
+                    if run.convective {
+                        for c in 0..per_slot {
+                            *self.conv[per_slot * i + c].lane_mut(l) = 0.0;
+                            *self.conv[n_w + per_slot * i + c].lane_mut(l) = 0.0;
+                        }
+                    }
                     continue;
                 }
                 let x = run.front - self.distances[k];
                 let inv_lv = 0.5 / run.geo.half_gauge;
                 let [cr, cl] = &mut run.cursors[k];
                 let right = &self.right;
+                // [ψ′·ξ*, ψ′·ξ̇*, ψ″·ξ*] of the z row and of the θx row (exact kinematics).
+                let mut dots = [[0.0; 3]; 2];
+                let n_m2 = 2 * n_m;
+                let (pred, rate) = self.predictor[l * n_m2..(l + 1) * n_m2].split_at(n_m);
                 if self.single_rail {
-                    bounce_row(right, right.locate(x, cr), d_inv, rows, scaled);
+                    let at = right.locate(x, cr);
+                    bounce_row(right, at, d_inv, rows, scaled);
+                    if run.convective {
+                        dots[0] = right.derivative_dots(at, pred, rate);
+                    }
                 } else if let Some(pair) = &self.pair {
-                    pair.rows(right.locate(x, cr), inv_lv, d_inv, rows, scaled);
+                    let at = right.locate(x, cr);
+                    pair.rows(at, inv_lv, d_inv, rows, scaled);
+                    if run.convective {
+                        let (half_sum, diff) = pair.tables();
+                        dots[0] = half_sum.derivative_dots(at, pred, rate);
+                        dots[1] = diff.derivative_dots(at, pred, rate).map(|d| d * inv_lv);
+                    }
                 } else {
                     let left = &self.left;
                     let (at_right, at_left) = (right.locate(x, cr), left.locate(x, cl));
                     wheelset_rows(right, at_right, left, at_left, inv_lv, d_inv, rows, scaled);
+                    if run.convective {
+                        let r = right.derivative_dots(at_right, pred, rate);
+                        let lf = left.derivative_dots(at_left, pred, rate);
+                        dots[0] = [0, 1, 2].map(|i| 0.5 * (r[i] + lf[i]));
+                        dots[1] = [0, 1, 2].map(|i| (lf[i] - r[i]) * inv_lv);
+                    }
+                }
+                if run.convective {
+                    let v = run.geo.speed;
+                    for (c, [slope, slope_rate, curvature]) in dots[..per_slot].iter().enumerate() {
+                        let row = per_slot * i + c;
+                        *self.conv[row].lane_mut(l) = 2.0 * v * slope_rate + v * v * curvature;
+                        *self.conv[n_w + row].lane_mut(l) = v * slope;
+                    }
                 }
             }
             V::gather_rows(rows, scaled, &self.row_scratch);
+        }
+    }
+
+    /// The Newmark predictor of every convective lane from the state at t_n:
+    /// ξ* = ξ + h ξ̇ + h²/2 ξ̈, ξ̇* = ξ̇ + h ξ̈ (errors O(h³), O(h²) against t_{n+1}).
+    #[inline(always)]
+    fn fill_predictor(&mut self) {
+        let (n_m, h) = (self.ops.n_m, self.ops.newmark.h);
+        for (l, run) in self.runs.iter().enumerate() {
+            if !run.convective {
+                continue;
+            }
+            let block = &mut self.predictor[2 * n_m * l..2 * n_m * (l + 1)];
+            let (pred, rate) = block.split_at_mut(n_m);
+            for j in 0..n_m {
+                let (x, v, a) = (self.xi[j].lane(l), self.vi[j].lane(l), self.ai[j].lane(l));
+                pred[j] = x + h * v + 0.5 * h * h * a;
+                rate[j] = v + h * a;
+            }
         }
     }
 
@@ -881,6 +956,20 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
                 [&self.u_b, &self.w_b],
                 [&mut phi_u[..p], &mut phi_w[..p]],
             );
+            if self.convective {
+                // Exact kinematics: ẍ_w = Φ ξ̈ + c̈ and ẋ_w = Φ ξ̇ + ċ with the convective terms
+                // c̈ = 2 v Φ′ ξ̇ + v² Φ″ ξ, ċ = v Φ′ ξ (at the predictor). With the Newmark
+                // relations, Φ ξ̈ = a0 Φ ξ − φu and Φ ξ̇ = a1 Φ ξ − φw, so they enter every use
+                // of φu, φw (the loads of the contact rows, C_vw φw, the wheel forces) as
+                // φu − c̈, φw − ċ.
+                let (conv_a, conv_v) = self.conv.split_at(n_w);
+                for (u, &c) in phi_u[..p].iter_mut().zip(&conv_a[..p]) {
+                    *u = u.sub(c);
+                }
+                for (w, &c) in phi_w[..p].iter_mut().zip(&conv_v[..p]) {
+                    *w = w.sub(c);
+                }
+            }
         }
 
         // P R_v (Eq. 11 plus the Newmark history terms, rows in elimination order) and
