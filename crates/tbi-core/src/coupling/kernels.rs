@@ -49,6 +49,47 @@ pub fn project_pair(
     project_generic(cols, n, p, w, out_w);
 }
 
+/// `[(a₀·b₀, …, a₀·b₃), (a₁·b₀, …, a₁·b₃)]` over `n` values (eight dot products; each chunk of
+/// a `b` read once for both `a`): per product the partial sums c₀…c₃ of the 4-wide chunks,
+/// `(c₀ + c₂) + (c₁ + c₃)`, plus the tail summed from 0.
+#[inline(always)]
+pub fn dot2x4(a: [&[f64]; 2], b: [&[f64]; 4], n: usize) -> [[f64; 4]; 2] {
+    let (a, b) = (a.map(|v| &v[..n]), b.map(|v| &v[..n]));
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above); every slice has n values.
+        return unsafe { avx2::dot2x4_of(a, b, n) };
+    }
+    dot2x4_generic(a, b, n)
+}
+
+/// [`dot2x4`] for the baseline target.
+fn dot2x4_generic(a: [&[f64]; 2], b: [&[f64]; 4], n: usize) -> [[f64; 4]; 2] {
+    let mut acc = [[[0.0; 4]; 4]; 2];
+    let full = n & !3;
+    for j in (0..full).step_by(4) {
+        for (i, ai) in a.iter().enumerate() {
+            for (m, bm) in b.iter().enumerate() {
+                for t in 0..4 {
+                    acc[i][m][t] += ai[j + t] * bm[j + t];
+                }
+            }
+        }
+    }
+    let mut out = [[0.0; 4]; 2];
+    for (i, ai) in a.iter().enumerate() {
+        for (m, bm) in b.iter().enumerate() {
+            let mut tail = 0.0;
+            for j in full..n {
+                tail += ai[j] * bm[j];
+            }
+            let c = acc[i][m];
+            out[i][m] = ((c[0] + c[2]) + (c[1] + c[3])) + tail;
+        }
+    }
+    out
+}
+
 /// `out[j] += α Σ_r coef[r] cols[r n + j]` for j < n.
 #[inline(always)]
 pub fn combine(cols: &[f64], n: usize, p: usize, alpha: f64, coef: &[f64], out: &mut [f64]) {
@@ -510,6 +551,20 @@ mod avx2 {
         [reduce(acc0, tail0), reduce(acc1, tail1)]
     }
 
+    /// [`super::dot2x4`].
+    ///
+    /// # Safety
+    /// AVX2 is available; every slice has at least `n` values.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(super) unsafe fn dot2x4_of(a: [&[f64]; 2], b: [&[f64]; 4], n: usize) -> [[f64; 4]; 2] {
+        let d = dot2x4(a.map(|v| v.as_ptr()), b.map(|v| v.as_ptr()), n);
+        let mut out = [[0.0; 4]; 2];
+        _mm256_storeu_pd(out[0].as_mut_ptr(), d[0]);
+        _mm256_storeu_pd(out[1].as_mut_ptr(), d[1]);
+        out
+    }
+
     /// The four dot products from their chunk sums: `(c₀ + c₂) + (c₁ + c₃)` of each, plus
     /// its tail.
     #[target_feature(enable = "avx2")]
@@ -643,6 +698,29 @@ mod avx2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The dispatched eight dot products equal the portable ones bit for bit, and a plain sum
+    /// to round-off, for n around the 4-wide chunks.
+    #[test]
+    fn dispatched_dot2x4_equals_the_portable_one_bit_for_bit() {
+        for n in [1, 3, 4, 5, 8, 13, 25] {
+            let v = |k: usize| -> Vec<f64> {
+                (0..n).map(|i| ((i * 7 + k) as f64 * 0.37).sin()).collect()
+            };
+            let (a, b) = ([v(1), v(2)], [v(3), v(4), v(5), v(6)]);
+            let a_ref = [&a[0][..], &a[1][..]];
+            let b_ref = [&b[0][..], &b[1][..], &b[2][..], &b[3][..]];
+            let got = dot2x4(a_ref, b_ref, n);
+            let portable = dot2x4_generic(a_ref, b_ref, n);
+            for i in 0..2 {
+                for m in 0..4 {
+                    assert_eq!(got[i][m].to_bits(), portable[i][m].to_bits(), "n {n}");
+                    let plain: f64 = a[i].iter().zip(&b[m]).map(|(x, y)| x * y).sum();
+                    assert!((got[i][m] - plain).abs() <= 1e-13 * n as f64, "n {n}");
+                }
+            }
+        }
+    }
 
     /// The dispatched kernels (AVX2 where the CPU has it) give the portable kernels' bits for
     /// every block shape: p around the 4-column blocks, n around the 4-wide chunks.

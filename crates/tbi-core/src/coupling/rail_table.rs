@@ -10,6 +10,7 @@
 //! ([`RailLine::shape_at`], [`RailLine::slope_at`] at the nodes return them exactly), so the
 //! shapes equal `RailLine::shape_at` (tested).
 
+use super::kernels;
 use super::run_value::{lanes_at, mul, Lanes, LANES};
 use crate::modal::RailLine;
 
@@ -103,8 +104,7 @@ impl RailTable {
 
     /// `[ψ′·a, ψ′·b, ψ″·a]` at `point` (Σ over the modes of the derivatives of the Hermite
     /// interpolant weighted by `a` or `b`; zeros off the line): the four nodal vectors of the
-    /// segment are dotted with `a` and `b` once (four modes at a time, four partial sums
-    /// added pairwise at the end), then weighted.
+    /// segment are dotted with `a` and `b` once (`kernels::dot2x4`), then weighted.
     #[inline(always)]
     pub fn derivative_dots(&self, point: Option<RailPoint>, a: &[f64], b: &[f64]) -> [f64; 3] {
         let Some(p) = point else {
@@ -114,41 +114,7 @@ impl RailTable {
         let (a, b) = (&a[..n], &b[..n]);
         let [v0, d0, v1, d1] = self.basis(p.segment);
         let basis = [&v0[..n], &d0[..n], &v1[..n], &d1[..n]];
-        // acc + x ⊙ y, by value (four independent lanes; no reassociation, no FMA).
-        #[inline(always)]
-        fn mul_add(acc: Lanes, x: Lanes, y: Lanes) -> Lanes {
-            let mut r = acc;
-            for l in 0..LANES {
-                r[l] += x[l] * y[l];
-            }
-            r
-        }
-        let z = [0.0; LANES];
-        let (mut a0, mut a1, mut a2, mut a3) = (z, z, z, z);
-        let (mut b0, mut b1, mut b2, mut b3) = (z, z, z, z);
-        let whole = n & !3;
-        for j in (0..whole).step_by(LANES) {
-            let (aj, bj) = (lanes_at(a, j), lanes_at(b, j));
-            let (k0, k1) = (lanes_at(basis[0], j), lanes_at(basis[1], j));
-            let (k2, k3) = (lanes_at(basis[2], j), lanes_at(basis[3], j));
-            (a0, b0) = (mul_add(a0, k0, aj), mul_add(b0, k0, bj));
-            (a1, b1) = (mul_add(a1, k1, aj), mul_add(b1, k1, bj));
-            (a2, b2) = (mul_add(a2, k2, aj), mul_add(b2, k2, bj));
-            (a3, b3) = (mul_add(a3, k3, aj), mul_add(b3, k3, bj));
-        }
-        let sum = |x: Lanes| (x[0] + x[1]) + (x[2] + x[3]);
-        let (sa, sb) = ([a0, a1, a2, a3], [b0, b1, b2, b3]);
-        let mut da = [0.0; 4];
-        let mut db = [0.0; 4];
-        for k in 0..4 {
-            let (mut ta, mut tb) = (0.0, 0.0);
-            for j in whole..n {
-                ta += basis[k][j] * a[j];
-                tb += basis[k][j] * b[j];
-            }
-            da[k] = sum(sa[k]) + ta;
-            db[k] = sum(sb[k]) + tb;
-        }
+        let [da, db] = kernels::dot2x4([a, b], basis, n);
         let (slope, curvature) = p.derivative_weights();
         let weigh =
             |w: [f64; 4], d: [f64; 4]| w[0] * d[0] + w[1] * d[1] + w[2] * d[2] + w[3] * d[3];

@@ -840,36 +840,42 @@ impl<'a, V: RunValue> VbiStepper<'a, V> {
                 let inv_lv = 0.5 / run.geo.half_gauge;
                 let [cr, cl] = &mut run.cursors[k];
                 let right = &self.right;
-                // [ψ′·ξ*, ψ′·ξ̇*, ψ″·ξ*] of the z row and of the θx row (exact kinematics).
-                let mut dots = [[0.0; 3]; 2];
-                let n_m2 = 2 * n_m;
-                let (pred, rate) = self.predictor[l * n_m2..(l + 1) * n_m2].split_at(n_m);
+                let two_tables = !self.single_rail && self.pair.is_none();
+                let at_right = right.locate(x, cr);
+                let at_left = if two_tables {
+                    self.left.locate(x, cl)
+                } else {
+                    None
+                };
                 if self.single_rail {
-                    let at = right.locate(x, cr);
-                    bounce_row(right, at, d_inv, rows, scaled);
-                    if run.convective {
-                        dots[0] = right.derivative_dots(at, pred, rate);
-                    }
+                    bounce_row(right, at_right, d_inv, rows, scaled);
                 } else if let Some(pair) = &self.pair {
-                    let at = right.locate(x, cr);
-                    pair.rows(at, inv_lv, d_inv, rows, scaled);
-                    if run.convective {
-                        let (half_sum, diff) = pair.tables();
-                        dots[0] = half_sum.derivative_dots(at, pred, rate);
-                        dots[1] = diff.derivative_dots(at, pred, rate).map(|d| d * inv_lv);
-                    }
+                    pair.rows(at_right, inv_lv, d_inv, rows, scaled);
                 } else {
                     let left = &self.left;
-                    let (at_right, at_left) = (right.locate(x, cr), left.locate(x, cl));
                     wheelset_rows(right, at_right, left, at_left, inv_lv, d_inv, rows, scaled);
-                    if run.convective {
-                        let r = right.derivative_dots(at_right, pred, rate);
-                        let lf = left.derivative_dots(at_left, pred, rate);
-                        dots[0] = [0, 1, 2].map(|i| 0.5 * (r[i] + lf[i]));
-                        dots[1] = [0, 1, 2].map(|i| (lf[i] - r[i]) * inv_lv);
-                    }
                 }
                 if run.convective {
+                    // [ψ′·ξ*, ψ′·ξ̇*, ψ″·ξ*] of the z row and of the θx row.
+                    let n_m2 = 2 * n_m;
+                    let (pred, rate) = self.predictor[l * n_m2..(l + 1) * n_m2].split_at(n_m);
+                    let dots = if self.single_rail {
+                        [right.derivative_dots(at_right, pred, rate), [0.0; 3]]
+                    } else if let Some(pair) = &self.pair {
+                        let (half_sum, diff) = pair.tables();
+                        [
+                            half_sum.derivative_dots(at_right, pred, rate),
+                            diff.derivative_dots(at_right, pred, rate)
+                                .map(|d| d * inv_lv),
+                        ]
+                    } else {
+                        let r = right.derivative_dots(at_right, pred, rate);
+                        let lf = self.left.derivative_dots(at_left, pred, rate);
+                        [
+                            [0, 1, 2].map(|i| 0.5 * (r[i] + lf[i])),
+                            [0, 1, 2].map(|i| (lf[i] - r[i]) * inv_lv),
+                        ]
+                    };
                     let v = run.geo.speed;
                     for (c, [slope, slope_rate, curvature]) in dots[..per_slot].iter().enumerate() {
                         let row = per_slot * i + c;
