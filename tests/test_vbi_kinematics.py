@@ -140,3 +140,33 @@ def test_kinematics_names_are_checked(beam):
     with pytest.raises(ValueError, match="kinematics"):
         tbi.simulate(beam, tbi.trains.hslm_a(1), speed_m_s=40.0, outputs=[L / 2], kinematics="exact")
     assert tbi._core.CONTACT_KINEMATICS == ["exact", "seed002"]
+
+
+def _scenario(tmp_path, solver: str, model: str = "vbi"):
+    from conftest import REPO
+
+    path = tmp_path / "scenario.toml"
+    path.write_text(f'[bridge]\nmodes = "{REPO / "examples" / "ss25" / "ss25.modes"}"\n'
+                    f'[trains]\nnames = ["HSLM-A1"]\nmodel = "{model}"\n'
+                    f'[speeds]\nvalues_kmh = [300.0]\n[solver]\n{solver}\n')
+    return path
+
+
+def test_scenario_key_reaches_the_sweep(tmp_path):
+    """``[solver] kinematics`` is read, checked against the core's names with file, line and
+    field in the error, refused for moving loads, and reaches the VBI job (and its digest)."""
+    from tbi.errors import ScenarioError
+    from tbi.sweep.config import load_sweep_config
+    from tbi.sweep.runner import make_plan
+
+    assert load_sweep_config(_scenario(tmp_path, "dt = 0.001")).kinematics == "exact"
+    cfg = load_sweep_config(_scenario(tmp_path, 'kinematics = "seed002"'))
+    assert cfg.kinematics == "seed002"
+    job = next(iter(make_plan(cfg).jobs.values()))
+    assert job.kinematics == "seed002"
+    exact = next(iter(make_plan(load_sweep_config(_scenario(tmp_path, "dt = 0.001"))).jobs.values()))
+    assert exact.kinematics == "exact" and exact.digest() != job.digest()
+    with pytest.raises(ScenarioError, match=r"scenario\.toml.*line 9.*kinematics.*exact.*seed002"):
+        load_sweep_config(_scenario(tmp_path, 'kinematics = "approximate"'))
+    with pytest.raises(ScenarioError, match="kinematics is for model"):
+        load_sweep_config(_scenario(tmp_path, 'kinematics = "exact"', model="tlm"))
