@@ -47,9 +47,10 @@ if ! nice cargo +nightly fuzz build -O >"$logs/build.log" 2>&1; then
 fi
 for t in "${targets[@]}"; do
   # Limits of one input: 1 s, 1 GiB per allocation, 2 GiB resident. A spectral profile may
-  # legitimately sum up to SpectralProfileOptions::MAX_TERMS cosine terms: 10 s for it.
+  # legitimately sum up to SpectralProfileOptions::MAX_TERMS cosine terms (2 s in release,
+  # ~10 s with the fuzzer's instrumentation): 30 s for it.
   timeout=1
-  [ "$t" = spectral_profile ] && timeout=10
+  [ "$t" = spectral_profile ] && timeout=30
   limits=(-timeout="$timeout" -malloc_limit_mb=1024 -rss_limit_mb=2048)
   mkdir -p "fuzz/corpus/$t" "fuzz/regressions/$t"
   # The found cases first: each must now end in Ok or Err.

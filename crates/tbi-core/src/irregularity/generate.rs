@@ -133,9 +133,10 @@ impl SpectralProfileOptions {
     /// km) is far beyond any need, and keeps the phases of each component at 8 MB.
     pub const MAX_HARMONICS: usize = 1_000_000;
     /// Upper limit on N × grid nodes, the number of cosine terms summed per component
-    /// (4·10⁸: a 100 km profile on the default grid with the default N). Generation time grows
-    /// with it, a few seconds at the limit, so more is refused rather than run for minutes.
-    pub const MAX_TERMS: f64 = 4e8;
+    /// (10⁸: a 9 km profile on the default grid with the fewest harmonics that do not repeat
+    /// in the D1 band). Generation time grows with it, seconds at the limit, so more is
+    /// refused rather than run for minutes.
+    pub const MAX_TERMS: f64 = 1e8;
 
     /// Options over `[x_start, x_end]` with the given seed and all defaults.
     pub fn new(x_start: f64, x_end: f64, seed: u64) -> Self {
