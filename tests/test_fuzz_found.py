@@ -33,6 +33,17 @@ def test_a_mode_file_without_a_suffix_is_a_mode_file_error(ss25):
     assert err.value.field == "format" and "suffix" in str(err.value)
 
 
+def test_a_missing_mode_file_is_a_scenario_error(ss25):
+    # Was FileNotFoundError from the Rust reader when the plan loaded the bridge.
+    from tbi.scenario import load_scenario
+
+    path = ss25 / "scenario.toml"
+    path.write_text(path.read_text().replace('"ss25.modes"', '"s25.modes"'))
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    assert err.value.field == "bridge.modes" and "s25.modes" in str(err.value)
+
+
 @pytest.mark.parametrize("key, field", [("start_kmh", "speeds.stop_kmh"), ("stop_kmh", "speeds.step_kmh"),
                                         ("step_kmh", None)])
 def test_an_integer_beyond_int64_is_read_as_a_number(ss25, key, field):

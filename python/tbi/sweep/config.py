@@ -454,6 +454,8 @@ def _bridges(r: _Reader, doc: dict, base: Path) -> list[BridgeSource]:
         if not isinstance(b["modes"], str):
             raise r.error(f"must be a file name (a string), got {b['modes']!r}", "bridge", "modes")
         p = (base / b["modes"]).resolve()
+        if not p.is_file():
+            raise r.error(f"no such file: {p}", "bridge", "modes")
         return [BridgeSource(name=p.stem, path=p, **r.bridge_options(b, "bridge"))]
     inv = doc["inventory"]
     if "folder" not in inv:
