@@ -119,3 +119,14 @@ def test_a_uff_node_with_a_nan_coordinate_system_is_a_mode_file_error():
     with pytest.raises(ModeFileError) as err:
         _nodes_2411(dset, "m.uff", 10)
     assert err.value.field == "disp_cs" and "node 2" in str(err.value) and "nan" in str(err.value)
+
+
+def test_a_uff58_record_pyuff_cannot_parse_is_an_input_error():
+    # Was KeyError('data'): pyuff returns the record without its data (a mutated binary 58b).
+    pytest.importorskip("pyuff")
+    from tbi.measure.uff58 import read_uff_channels
+
+    path = ROOT / "tests" / "data" / "fuzz_found" / "uff58-record-without-data.uff"
+    with pytest.raises(InputError) as err:
+        read_uff_channels(path, ["A1", "A2"], 100.0)
+    assert "incomplete" in str(err.value) and err.value.field == "dataset 1.data", str(err.value)

@@ -66,7 +66,12 @@ def read_uff_channels(path: str | Path, columns: Sequence[str], fs_hz: float) ->
             raise InputError(f"no dataset 58 with response name or id1 {c!r} (found: {', '.join(sorted(records)) or 'none'})",
                              file=str(path), field=c)
         i, s = records[c]
-        if int(s.get("func_type", 1)) != 1:
+        # pyuff leaves out the fields of a record it could not parse.
+        lacking = [k for k in ("abscissa_inc", "data") if k not in s]
+        if lacking:
+            raise InputError(f"dataset #{i} ({c}) is incomplete: no {', '.join(lacking)}", file=str(path),
+                             field=f"dataset {i}.{lacking[0]}")
+        if s.get("func_type", 1) != 1:
             raise InputError(f"dataset #{i} ({c}) is function type {s.get('func_type')}, not a time history (1)",
                              file=str(path), field=f"dataset {i}.func_type")
         dt = float(s["abscissa_inc"])
