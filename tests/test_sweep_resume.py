@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tbi.cli import EXIT_FAIL, EXIT_OK
 from tbi.sweep.runner import run_sweep
 from tbi.sweep.store import DATABASE, RecordStore, StoreError, count_records, iter_records
 
@@ -134,7 +135,9 @@ def test_sigkill_then_resume_is_identical(tmp_path, reference):
 
     resumed = cli(cfg, "--out", out, "--resume", "-q")
     _, err = resumed.communicate(timeout=300)
-    assert resumed.returncode == 0, err
+    # The resumed sweep finishes and exits with its verdict: EXIT_FAIL when a check fails.
+    expected = EXIT_FAIL if "FAIL" in (reference / "verdicts.csv").read_text() else EXIT_OK
+    assert resumed.returncode == expected, err
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == {"total": N_RUNS, "stored_before": len(before), "computed": N_RUNS - len(before)}
     after = snapshot(out)
