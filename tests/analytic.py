@@ -59,3 +59,15 @@ def moving_force_modal_response(t: np.ndarray, *, L: float, m: float, omega: flo
     force = np.where(t <= t_off, F0 * np.sin(Om * np.minimum(t, t_off)), 0.0)
     qdd = force - 2 * zeta * omega * qd - omega ** 2 * q
     return q, qdd
+
+
+def sprung_mass_train(body_kg: float, wheel_kg: float, k: float, c: float, *, g: float = 9.81):
+    """A body on one wheelset through a spring ``k`` [N/m] and a dashpot ``c`` [N s/m], as a
+    tbi VBI train from its matrices: x_v = [z_s]; x_w = [z_w, θ_w] (θ_w inert, 1e3 kg m²)."""
+    import tbi
+
+    return tbi.trains.VbiTrain.from_matrices(
+        "sprung mass", mass_v=[[body_kg]], damping_v=[[c]], stiffness_v=[[k]], damping_vw=[[-c, 0.0]],
+        stiffness_vw=[[-k, 0.0]], mass_w=np.diag([wheel_kg, 1e3]), damping_w=np.diag([c, 0.0]),
+        stiffness_w=np.diag([k, 0.0]), gravity_v=[-body_kg * g], gravity_w=[-wheel_kg * g, 0.0],
+        axle_distances_m=[0.0], labels=["body:z"], car_bodies=[0])

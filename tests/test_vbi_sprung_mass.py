@@ -16,7 +16,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import tbi
-from analytic import ss_beam_modes
+from analytic import sprung_mass_train, ss_beam_modes
 
 G = 9.81
 L, M, F1 = 25.0, 15e3, 5.0
@@ -27,11 +27,7 @@ BODY, WHEEL, K, C = 20e3, 2e3, 1.6e6, 2e4
 
 def sprung_mass() -> tbi.trains.VbiTrain:
     """x_v = [z_s]; x_w = [z_w, θ_w]; the spring acts between z_s and z_w."""
-    return tbi.trains.VbiTrain.from_matrices(
-        "sprung mass", mass_v=[[BODY]], damping_v=[[C]], stiffness_v=[[K]], damping_vw=[[-C, 0.0]],
-        stiffness_vw=[[-K, 0.0]], mass_w=np.diag([WHEEL, 1e3]), damping_w=np.diag([C, 0.0]),
-        stiffness_w=np.diag([K, 0.0]), gravity_v=[-BODY * G], gravity_w=[-WHEEL * G, 0.0],
-        axle_distances_m=[0.0], labels=["body:z"], car_bodies=[0])
+    return sprung_mass_train(BODY, WHEEL, K, C, g=G)
 
 
 def reference(t_eval: np.ndarray, speed: float):
