@@ -29,6 +29,9 @@
 // not a panic. Each remaining allow names the invariant (not from input) it relies on.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
+#[macro_use]
+mod builders;
+
 pub mod coupling;
 pub mod error;
 pub mod integrate;

@@ -16,7 +16,6 @@ use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
-use tbi_core::coupling::ContactKinematics;
 use tbi_core::integrate::Method;
 use tbi_core::passage::{PassageOptions, Track};
 use tbi_core::sweep::{
@@ -273,8 +272,7 @@ fn sweep_vbi<'py>(
         );
         let fleet: Vec<_> = trains.iter().map(|t| t.inner.clone()).collect();
         let profiles: Vec<_> = profiles.iter().map(|p| p.inner.clone()).collect();
-        let kinematics = ContactKinematics::from_name(kinematics).map_err(|e| to_py(py, e))?;
-        let opts = vbi_options(dt, gamma, beta, tail_s, x_start, half_gauge, kinematics);
+        let opts = vbi_options(py, dt, gamma, beta, tail_s, x_start, half_gauge, kinematics)?;
         let filter = lowpass_from(py, lowpass_sos)?;
         let specs: Vec<RunSpec> = runs
             .iter()

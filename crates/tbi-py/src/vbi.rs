@@ -9,7 +9,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tbi_core::coupling::{simulate_vbi, ContactKinematics, VbiTrain};
+use tbi_core::coupling::{simulate_vbi, VbiTrain};
 use tbi_core::irregularity::IrregularityProfile;
 use tbi_core::passage::Track;
 use tbi_core::vehicle::data_file::{catalogue, catalogue_entry, catalogue_train, train_in_file};
@@ -320,8 +320,7 @@ fn simulate_vbi_py<'py>(
         let b = &bridge.inner;
         let left = b.rail_index(left_rail).map_err(|e| to_py(py, e))?;
         let right = b.rail_index(right_rail).map_err(|e| to_py(py, e))?;
-        let kinematics = ContactKinematics::from_name(kinematics).map_err(|e| to_py(py, e))?;
-        let opts = vbi_options(dt, gamma, beta, tail_s, x_start, half_gauge, kinematics)
+        let opts = vbi_options(py, dt, gamma, beta, tail_s, x_start, half_gauge, kinematics)?
             .with_record_modal(record_modal)
             .with_record_vehicle(record_vehicle);
         let profile: Arc<IrregularityProfile> = irregularity
@@ -332,7 +331,7 @@ fn simulate_vbi_py<'py>(
             simulate_vbi(b, &t, Track::new(left, right), speed, out, &profile, &opts)
         })?;
 
-        PyVbiOutput::from_response(py, r, kinematics)
+        PyVbiOutput::from_response(py, r, opts.kinematics)
     })
 }
 

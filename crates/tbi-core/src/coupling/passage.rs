@@ -112,72 +112,27 @@ impl Default for VbiOptions {
     }
 }
 
-/// Builders: `VbiOptions::default().with_dt(5e-4)…` (the struct is `#[non_exhaustive]`, so a
-/// field added later does not break code that builds it).
-impl VbiOptions {
+// Builders: `VbiOptions::default().with_dt(5e-4)…`.
+with_setters!(VbiOptions {
     /// Sets `dt` (time step in s).
-    #[must_use]
-    pub fn with_dt(mut self, dt: f64) -> Self {
-        self.dt = dt;
-        self
-    }
-
+    with_dt => dt: f64,
     /// Sets `gamma` (Newmark γ).
-    #[must_use]
-    pub fn with_gamma(mut self, gamma: f64) -> Self {
-        self.gamma = gamma;
-        self
-    }
-
+    with_gamma => gamma: f64,
     /// Sets `beta` (Newmark β).
-    #[must_use]
-    pub fn with_beta(mut self, beta: f64) -> Self {
-        self.beta = beta;
-        self
-    }
-
+    with_beta => beta: f64,
     /// Sets `tail_s` (free vibration after the train in s).
-    #[must_use]
-    pub fn with_tail_s(mut self, tail_s: f64) -> Self {
-        self.tail_s = tail_s;
-        self
-    }
-
+    with_tail_s => tail_s: f64,
     /// Sets `x_start` (first axle at t = 0, in m).
-    #[must_use]
-    pub fn with_x_start(mut self, x_start: Option<f64>) -> Self {
-        self.x_start = x_start;
-        self
-    }
-
+    with_x_start => x_start: Option<f64>,
     /// Sets `half_gauge` (l_v/2 in m).
-    #[must_use]
-    pub fn with_half_gauge(mut self, half_gauge: f64) -> Self {
-        self.half_gauge = half_gauge;
-        self
-    }
-
+    with_half_gauge => half_gauge: f64,
     /// Sets `record_modal` (keep ξ, ξ̇, ξ̈).
-    #[must_use]
-    pub fn with_record_modal(mut self, record_modal: bool) -> Self {
-        self.record_modal = record_modal;
-        self
-    }
-
+    with_record_modal => record_modal: bool,
     /// Sets `record_vehicle` (keep x_v, ẋ_v, ẍ_v).
-    #[must_use]
-    pub fn with_record_vehicle(mut self, record_vehicle: bool) -> Self {
-        self.record_vehicle = record_vehicle;
-        self
-    }
-
+    with_record_vehicle => record_vehicle: bool,
     /// Sets `kinematics` (the wheel–rail contact kinematics).
-    #[must_use]
-    pub fn with_kinematics(mut self, kinematics: ContactKinematics) -> Self {
-        self.kinematics = kinematics;
-        self
-    }
-}
+    with_kinematics => kinematics: ContactKinematics,
+});
 
 /// Vehicle DOF histories, `[step][dof]` row-major over x_v.
 #[non_exhaustive]

@@ -33,44 +33,19 @@ impl Default for PassageOptions {
     }
 }
 
-/// Builders: `PassageOptions::default().with_dt(5e-4)…` (the struct is `#[non_exhaustive]`, so a
-/// field added later does not break code that builds it).
-impl PassageOptions {
+// Builders: `PassageOptions::default().with_dt(5e-4)…`.
+with_setters!(PassageOptions {
     /// Sets `dt` (time step in s).
-    #[must_use]
-    pub fn with_dt(mut self, dt: f64) -> Self {
-        self.dt = dt;
-        self
-    }
-
+    with_dt => dt: f64,
     /// Sets `method` (the integrator).
-    #[must_use]
-    pub fn with_method(mut self, method: Method) -> Self {
-        self.method = method;
-        self
-    }
-
+    with_method => method: Method,
     /// Sets `tail_s` (free vibration after the train in s).
-    #[must_use]
-    pub fn with_tail_s(mut self, tail_s: f64) -> Self {
-        self.tail_s = tail_s;
-        self
-    }
-
+    with_tail_s => tail_s: f64,
     /// Sets `record_modal` (keep the modal coordinates).
-    #[must_use]
-    pub fn with_record_modal(mut self, record_modal: bool) -> Self {
-        self.record_modal = record_modal;
-        self
-    }
-
+    with_record_modal => record_modal: bool,
     /// Sets `x_start` (first axle at t = 0, in m).
-    #[must_use]
-    pub fn with_x_start(mut self, x_start: Option<f64>) -> Self {
-        self.x_start = x_start;
-        self
-    }
-}
+    with_x_start => x_start: Option<f64>,
+});
 
 impl PassageOptions {
     /// Checks the step, the tail, the start and, for a conditionally stable Newmark pair, the
