@@ -178,6 +178,25 @@ impl ModeFile {
         self.index_of_id.get(&id).copied()
     }
 
+    /// Position of the node `id` of the set `set_name`, or an error naming both (the reader checks
+    /// every set's nodes, but the fields are public: a changed file gets an error, not a panic).
+    pub fn set_node_index(&self, set_name: &str, id: i64) -> Result<usize> {
+        self.node_index(id).ok_or_else(|| {
+            Error::invalid(
+                format!("set {set_name}"),
+                id,
+                "node id is not in the mode file",
+            )
+        })
+    }
+
+    /// Column of the vertical displacement uz, or an error (the reader requires it; see
+    /// [`ModeFile::set_node_index`] on changed files).
+    pub fn uz_index(&self) -> Result<usize> {
+        self.component_index(Component::Uz)
+            .ok_or_else(|| Error::invalid("components", "no uz", "the mode file has no uz"))
+    }
+
     /// Column of a component, if the file carries it.
     pub fn component_index(&self, component: Component) -> Option<usize> {
         self.components.iter().position(|&c| c == component)

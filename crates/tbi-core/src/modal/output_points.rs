@@ -1,6 +1,5 @@
 //! Output points: where the response is recovered from the modal coordinates.
 
-use super::component::Component;
 use super::mode_file::ModeFile;
 use super::node_set::SetKind;
 use super::rail_line::RailLine;
@@ -45,21 +44,12 @@ impl OutputPoints {
         if set.kind == SetKind::Rail && set.node_ids.is_empty() {
             return Err(Error::invalid(format!("set {set_name}"), 0, "empty set"));
         }
-        // The reader requires uz, but the fields are public: a changed file gets an error.
-        let uz = file
-            .component_index(Component::Uz)
-            .ok_or_else(|| Error::invalid("components", "no uz", "the mode file has no uz"))?;
+        let uz = file.uz_index()?;
         let nm = file.n_modes();
         let mut shapes = Vec::with_capacity(set.node_ids.len() * nm);
         let mut labels = Vec::with_capacity(set.node_ids.len());
         for &id in &set.node_ids {
-            let node = file.node_index(id).ok_or_else(|| {
-                Error::invalid(
-                    format!("set {set_name}"),
-                    id,
-                    "node id is not in the mode file",
-                )
-            })?;
+            let node = file.set_node_index(set_name, id)?;
             labels.push(format!("{set_name}:{id}"));
             shapes.extend((0..nm).map(|m| file.value(m, node, uz)));
         }

@@ -155,10 +155,7 @@ impl RailLine {
                 set.kind.name()
             )));
         }
-        // The reader requires uz, but the fields are public: a changed file gets an error.
-        let uz = file
-            .component_index(Component::Uz)
-            .ok_or_else(|| Error::invalid("components", "no uz", "the mode file has no uz"))?;
+        let uz = file.uz_index()?;
         let ry = if use_rotations {
             file.component_index(Component::Ry)
         } else {
@@ -169,13 +166,7 @@ impl RailLine {
         let mut values = Vec::with_capacity(set.node_ids.len() * nm);
         let mut slopes = ry.map(|_| Vec::with_capacity(set.node_ids.len() * nm));
         for (k, &id) in set.node_ids.iter().enumerate() {
-            let node = file.node_index(id).ok_or_else(|| {
-                Error::invalid(
-                    format!("set {set_name}"),
-                    id,
-                    "node id is not in the mode file",
-                )
-            })?;
+            let node = file.set_node_index(set_name, id)?;
             let xi = file.nodes[node].x;
             if let Some(&prev) = x.last() {
                 if xi <= prev {
