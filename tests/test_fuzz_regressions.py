@@ -10,15 +10,14 @@ from __future__ import annotations
 import json
 import multiprocessing
 import shutil
-import signal
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pytest
 import tbi
 from tbi.cli import main
+from time_limit import time_limit
 from tbi.errors import (
     InputError,
     ModeFileError,
@@ -43,20 +42,9 @@ def case(tmp_path):
     return copy
 
 
-@contextmanager
 def deadline(seconds: int):
     """Fails the test if the block runs longer than ``seconds`` (Python-level hangs only)."""
-
-    def expired(signum, frame):
-        raise TimeoutError(f"still running after {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
+    return time_limit(seconds)
 
 
 def _child(fn, conn):

@@ -15,8 +15,6 @@ from __future__ import annotations
 import datetime as dt
 import os
 import re
-import signal
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +25,7 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from tbi.errors import TbiError  # noqa: E402
+from time_limit import time_limit  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
@@ -77,18 +76,8 @@ def mutations(draw, seed: bytes):
     return bytes(data)
 
 
-@contextmanager
 def input_limit(seconds: int = INPUT_LIMIT_S):
-    def expired(signum, frame):
-        raise TimeoutError(f"hang: still reading after {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
+    return time_limit(seconds, "hang: still reading")
 
 
 def only_tbi_errors(read) -> None:
